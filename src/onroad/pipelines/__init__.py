@@ -1,0 +1,1 @@
+"""One folder per pipeline: ``nodes.py`` (pure functions) and ``pipeline.py`` (wiring)."""

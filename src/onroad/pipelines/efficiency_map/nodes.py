@@ -1,0 +1,1 @@
+"""Nodes of the ``efficiency_map`` pipeline."""

@@ -1,0 +1,7 @@
+"""Wiring of the ``reporting`` pipeline (not built yet)."""
+
+from kedro.pipeline import Pipeline
+
+
+def create_pipeline(**kwargs) -> Pipeline:
+    return Pipeline([])

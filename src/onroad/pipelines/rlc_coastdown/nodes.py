@@ -1,0 +1,1 @@
+"""Nodes of the ``rlc_coastdown`` pipeline."""

@@ -1,0 +1,132 @@
+"""Algorithms as ordered chains of stages: one source of truth for pipelines and sweeps.
+
+Every algorithm of the seed study is a chain of KDD steps. A :class:`Stage` is a plain function
+``func(data, params, *extras) -> data`` with its own parameter block. The same :class:`Chain`
+is used twice:
+
+* :func:`chain_to_pipeline` turns it into Kedro nodes, one node per stage, each reading the
+  stage's parameters from ``params:<stage.name>`` (prefixed by the pipeline's namespace), so
+  ``conf/base/parameters_<algorithm>.yml`` holds ``<algorithm>.<case>.<stage>: {...}``;
+* the sweep engine (:mod:`onroad.sweeps`) walks it as a tree over a parameter grid, computing
+  each distinct prefix once through :meth:`Chain.run_stage`.
+
+``extras`` are static inputs that every configuration shares (the vehicle spec, the reference
+models); they are named datasets in the pipeline and a fixed mapping in a sweep.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+KDD_STEPS = ("selection", "preprocessing", "transformation", "mining", "evaluation")
+
+
+@dataclass(frozen=True)
+class Stage:
+    """One KDD step of an algorithm.
+
+    Attributes:
+        name: the step's name, used as node name and parameter key (``select_coast_segments``).
+        func: ``func(data, params: dict, *extras) -> data``; pure, no I/O.
+        output: name of the dataset the stage writes (``coast_segments``).
+        kdd_step: one of :data:`KDD_STEPS`.
+        extras: names of static inputs passed after ``params`` (``("vehicle",)``).
+    """
+
+    name: str
+    func: Callable[..., Any]
+    output: str
+    kdd_step: str
+    extras: tuple[str, ...] = ()
+
+    def __post_init__(self) -> None:
+        if self.kdd_step not in KDD_STEPS:
+            raise ValueError(f"stage {self.name!r}: kdd_step {self.kdd_step!r} not in {KDD_STEPS}")
+
+
+@dataclass(frozen=True)
+class Chain:
+    """An algorithm: the ordered stages from the primary table to the model."""
+
+    name: str
+    stages: tuple[Stage, ...]
+    description: str = ""
+    _index: dict[str, int] = field(default_factory=dict, compare=False, repr=False)
+
+    def __post_init__(self) -> None:
+        names = [s.name for s in self.stages]
+        if len(set(names)) != len(names):
+            raise ValueError(f"chain {self.name!r} has duplicate stage names: {names}")
+        self._index.update({n: i for i, n in enumerate(names)})
+
+    @property
+    def stage_names(self) -> list[str]:
+        return [s.name for s in self.stages]
+
+    def index(self, stage_name: str) -> int:
+        try:
+            return self._index[stage_name]
+        except KeyError:
+            raise KeyError(
+                f"chain {self.name!r} has no stage {stage_name!r}; stages: {self.stage_names}"
+            ) from None
+
+    def run_stage(
+        self, i: int, data: Any, params: Mapping[str, Mapping[str, Any]], extras: Mapping[str, Any]
+    ) -> Any:
+        """Run stage ``i`` on ``data`` with its block ``params[stage.name]``."""
+        stage = self.stages[i]
+        block = dict(params.get(stage.name) or {})
+        return stage.func(data, block, *(extras[e] for e in stage.extras))
+
+    def run(
+        self,
+        data: Any,
+        params: Mapping[str, Mapping[str, Any]],
+        extras: Mapping[str, Any] | None = None,
+        upto: str | None = None,
+    ) -> Any:
+        """Run the chain (or its prefix up to and including stage ``upto``) on ``data``."""
+        extras = extras or {}
+        last = len(self.stages) - 1 if upto is None else self.index(upto)
+        for i in range(last + 1):
+            data = self.run_stage(i, data, params, extras)
+        return data
+
+
+def chain_nodes(
+    chain: Chain,
+    source: str,
+    extras: Mapping[str, str] | None = None,
+    outputs: Mapping[str, str] | None = None,
+) -> list[Any]:
+    """Kedro nodes for ``chain``: stage i reads stage i-1's output (the first reads ``source``).
+
+    Args:
+        chain: the algorithm.
+        source: dataset name of the chain's input (usually ``drives_primary``).
+        extras: static input name -> dataset name (default: same name).
+        outputs: stage name -> dataset name overrides (default: ``stage.output``).
+    """
+    from kedro.pipeline import Node
+
+    extras = dict(extras or {})
+    outputs = dict(outputs or {})
+    nodes: list[Any] = []
+    previous = source
+    for stage in chain.stages:
+        out = outputs.get(stage.name, stage.output)
+        inputs: list[str] = [previous, f"params:{stage.name}"]
+        inputs += [extras.get(e, e) for e in stage.extras]
+        nodes.append(
+            Node(stage.func, inputs=inputs, outputs=out, name=stage.name, tags=[stage.kdd_step])
+        )
+        previous = out
+    return nodes
+
+
+def stage_param_keys(chain: Chain) -> Sequence[str]:
+    """Parameter keys the chain reads, in order (one block per stage)."""
+    return [s.name for s in chain.stages]
