@@ -1,0 +1,179 @@
+"""Kedro dataset for one CAN recording: file + DBC(s) + signal map -> decoded signals.
+
+Read-only. Use it directly or inside ``partitions.PartitionedDataset`` for a campaign's can/
+folder (``filepath`` is given per partition; nest the DBC as ``dbc: {filepath: ...}`` so that
+Kedro makes it absolute)::
+
+    can_recordings:
+      type: partitions.PartitionedDataset
+      path: ${runtime_params:raw_dir}/can
+      filename_suffix: .blf
+      dataset:
+        type: onroad.datasets.can_recording.CanRecordingDataset
+        dbc: {filepath: ${runtime_params:raw_dir}/can/vehicle.dbc}
+        signal_map: {filepath: ${runtime_params:raw_dir}/can/signal_map.yml}
+      metadata: {kedro-viz: {layer: raw}}
+
+Loading returns a :class:`DecodedRecording`; a truncated or corrupt file is *not* an error
+(``truncated``/``problem`` say what happened), while an unreadable or frameless file, a bad
+DBC or a bad signal map raise the ``onroad.can.errors`` types (Kedro wraps them in a
+``DatasetError`` whose ``__cause__`` is the original error).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from kedro.io import AbstractDataset, DatasetError
+from kedro.io.core import get_protocol_and_path
+from kedro_datasets._typing import TablePreview
+
+from onroad.can.dbc import load_dbcs
+from onroad.can.decode import DecodedSignal, VectorDecoder
+from onroad.can.errors import RecordingError
+from onroad.can.io import read_recording
+from onroad.can.signal_map import SignalRef, load_signal_map
+from onroad.schema import CAN_SIGNALS
+
+
+@dataclass
+class DecodedRecording:
+    """One decoded CAN recording.
+
+    Attributes:
+        path: the recording file.
+        signals: canonical name -> :class:`DecodedSignal` (absolute Unix seconds, canonical
+            units); signals the DBC/map resolve but whose message never occurs are empty.
+        n_frames: CAN data frames read.
+        n_expected: frames the file's header announces (BLF, MF4) or None.
+        truncated: the file ended early / is corrupt (``signals`` hold the readable part).
+        problem: the sentence describing the damage, or None.
+        start_time_s: time of the first frame in the file (Unix s, logger clock), None if empty.
+    """
+
+    path: str
+    signals: dict[str, DecodedSignal]
+    n_frames: int
+    n_expected: int | None
+    truncated: bool
+    problem: str | None
+    start_time_s: float | None
+
+
+def _filepaths(spec: Any, what: str) -> list[str]:
+    if spec is None:
+        return []
+    items = spec if isinstance(spec, (list, tuple)) else [spec]
+    out = []
+    for item in items:
+        if isinstance(item, str):
+            out.append(item)
+        elif isinstance(item, dict) and "filepath" in item:
+            out.append(str(item["filepath"]))
+        else:
+            raise DatasetError(
+                f"CanRecordingDataset: {what} must be {{filepath: ...}} (or a list of them), got "
+                f"{item!r}; nest the path under 'filepath' so Kedro resolves it."
+            )
+    return out
+
+
+def _local(path: str) -> Path:
+    protocol, local = get_protocol_and_path(path)
+    if protocol != "file":
+        raise RecordingError(f"Recording {path}: only local files are supported, not {protocol}://.")
+    return Path(local)
+
+
+class CanRecordingDataset(AbstractDataset[None, DecodedRecording]):
+    """A CAN recording (``.blf .asc .log .trc .mf4``) decoded with its DBC(s) and signal map."""
+
+    def __init__(
+        self,
+        filepath: str,
+        dbc: list[dict] | dict,
+        signal_map: dict | None = None,
+        wanted: list[str] | None = None,
+        metadata: dict | None = None,
+    ) -> None:
+        """
+        Args:
+            filepath: the recording (local file).
+            dbc: ``{filepath: ...}`` or a list of them (searched in order).
+            signal_map: ``{filepath: ...}`` of ``signal_map.yml``; a file that does not exist
+                means "no map" (canonical names are DBC signal names).
+            wanted: canonical names to decode; default: every name of the map plus the
+                canonical CAN signals of the raw-data contract found in the DBC.
+            metadata: free-form (kedro-viz layer etc.), ignored by the dataset.
+        """
+        self._filepath = str(filepath)
+        self._dbc_paths = _filepaths(dbc, "dbc")
+        map_paths = _filepaths(signal_map, "signal_map")
+        self._map_path = map_paths[0] if map_paths else None
+        self._wanted = list(wanted) if wanted else None
+        self.metadata = metadata
+
+    def _refs(self, dbs) -> dict[str, SignalRef]:
+        map_path = Path(self._map_path) if self._map_path else None
+        if self._wanted is not None:
+            return load_signal_map(map_path, dbs, self._wanted)
+        refs = load_signal_map(map_path, dbs, [])
+        for name, ref in load_signal_map(map_path, dbs, CAN_SIGNALS).items():
+            refs.setdefault(name, ref)
+        return refs
+
+    def load(self) -> DecodedRecording:
+        path = _local(self._filepath)
+        dbs = load_dbcs(self._dbc_paths)
+        decoder = VectorDecoder(dbs, self._refs(dbs))
+        read = read_recording(path)
+        t = read.frames.timestamp_s
+        return DecodedRecording(
+            path=str(path),
+            signals=decoder.decode(read.frames),
+            n_frames=len(read.frames),
+            n_expected=read.n_expected,
+            truncated=read.truncated,
+            problem=read.problem,
+            start_time_s=float(t[0]) if len(t) else None,
+        )
+
+    def save(self, data: None) -> None:
+        raise DatasetError(
+            f"CanRecordingDataset {self._filepath} is read-only: raw recordings are never written "
+            "by the pipelines."
+        )
+
+    def _exists(self) -> bool:
+        try:
+            return _local(self._filepath).is_file()
+        except RecordingError:
+            return False
+
+    def _describe(self) -> dict[str, Any]:
+        return {
+            "filepath": self._filepath,
+            "dbc": self._dbc_paths,
+            "signal_map": self._map_path,
+            "wanted": self._wanted,
+        }
+
+    def preview(self) -> TablePreview:
+        """kedro-viz: one row per decoded signal (source, unit, samples, median rate)."""
+        rec = self.load()
+        rows: list[list[Any]] = []
+        for name, sig in rec.signals.items():
+            dt = np.diff(np.sort(sig.time_s))
+            rate = float(1.0 / np.median(dt)) if len(dt) and np.median(dt) > 0 else None
+            rows.append([name, sig.source, sig.unit, len(sig), None if rate is None else round(rate, 2)])
+        rows.append(["(all frames)", Path(rec.path).name, "", rec.n_frames,
+                     "truncated" if rec.truncated else "complete"])
+        return TablePreview({
+            "columns": ["signal", "source", "unit", "samples", "rate_hz"],
+            "index": list(range(len(rows))),
+            "data": rows,
+        })
+
