@@ -1,1 +1,308 @@
-"""Nodes of the ``efficiency_map`` pipeline."""
+"""Stages of the ``efficiency_map`` pipeline (seed study 3.3.2, Figure 3.6) and its sweep loss.
+
+One :class:`~onroad.stages.Chain` per case (gear x direction): select the gear's samples in an
+SOC window -> time-domain smoothing -> momentary efficiency (eq. 2.13) -> efficiency limits ->
+normalised operating plane -> 2-D smoothing -> high-fidelity grid. Every stage is
+``func(data, params, *extras) -> data`` with ``data`` a :class:`MapState`; a skipped case (a
+gear the vehicle does not have) passes through unchanged. The comparison with the dynamometer
+grid, the coverage map and the figures are nodes after the chain (:mod:`.evaluation`).
+"""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from onroad.fitting.surface import smooth_surface
+from onroad.physics.units import rpm_to_radps
+from onroad.pipelines.efficiency_map.evaluation import compare_points, comparison_metrics
+from onroad.pipelines.efficiency_map.fast_smoothing import smooth_segments
+from onroad.pipelines.efficiency_map.grid import build_high_fidelity_grid
+from onroad.pipelines.efficiency_map.selection import (
+    check_battery_sign,
+    gear_of,
+    near_shift,
+    sorted_by_drive_time,
+)
+from onroad.pipelines.efficiency_map.state import (
+    DIRECTIONS,
+    EfficiencyMapError,
+    MapState,
+    MissingGearError,
+    NoSamplesError,
+    empty_map_table,
+)
+from onroad.signals.filters import normalise_spec
+from onroad.signals.segments import label_segments
+from onroad.stages import Chain, Stage
+
+logger = logging.getLogger(__name__)
+
+COLUMN_GROUPS: dict[str, tuple[str, ...]] = {
+    "mechanical": ("motor_speed_rpm", "motor_torque_nm"),
+    "electrical": ("battery_current_a", "battery_voltage_v", "aux_power_w"),
+}
+COLUMN_GROUPS["all"] = COLUMN_GROUPS["mechanical"] + COLUMN_GROUPS["electrical"]
+"""Column groups of the time-domain smoothing (seed Table 4.5 "columns to smooth")."""
+
+_SAMPLE_COLUMNS = ("drive", "time_s", "gear", "soc_pct", *COLUMN_GROUPS["all"])
+
+
+def _require(params: Mapping[str, Any], keys: tuple[str, ...], stage: str) -> None:
+    missing = [k for k in keys if k not in params]
+    if missing:
+        raise EfficiencyMapError(
+            f"efficiency_map.{stage}: parameters {missing} missing "
+            "(conf/base/parameters_efficiency_map.yml)"
+        )
+
+
+# ------------------------------------------------------------------------------ selection
+def select_gear_samples(
+    primary: pd.DataFrame, params: dict[str, Any], vehicle: dict[str, Any]
+) -> MapState:
+    """Selection (KDD 1): the samples of one gear and direction inside an SOC window.
+
+    Keeps samples in ``gear``, not in neutral, not inside a dropout, with motor speed
+    ``>= min_motor_speed_rpm`` (1/min), torque ``>= min_torque_nm`` (motoring) or
+    ``<= -min_torque_nm`` (regen; N m), ``soc_min_pct <= SOC <= soc_max_pct`` (seed Table 3.6,
+    ids 1-2) and more than ``exclude_around_shift_s`` seconds from a gear change (torque
+    interruption). Contiguous runs of at least ``min_segment_samples`` samples become
+    ``segment`` s, the unit of the time-domain smoothing. Checks the battery sign first.
+    """
+    _require(params, ("gear", "direction", "soc_min_pct", "soc_max_pct"), "select_gear_samples")
+    gear_wanted, direction = int(params["gear"]), str(params["direction"])
+    if direction not in DIRECTIONS:
+        raise EfficiencyMapError(
+            f"efficiency_map.select_gear_samples.direction must be one of {DIRECTIONS}, "
+            f"got {direction!r}"
+        )
+    n_gears = int(vehicle.get("n_gears", len(vehicle.get("gear_ratios", []))))
+    empty = pd.DataFrame(columns=list(_SAMPLE_COLUMNS))
+    if not 1 <= gear_wanted <= n_gears:
+        msg = (
+            f"case gear{gear_wanted}_{direction}: vehicle {vehicle.get('name', '?')!r} has "
+            f"{n_gears} gear(s)"
+        )
+        if params.get("missing_gear", "skip") == "error":
+            raise MissingGearError(msg + "; remove the case from parameters_efficiency_map.yml")
+        logger.warning("efficiency_map: %s; case skipped (missing_gear: skip)", msg)
+        return MapState(gear_wanted, direction, empty, skipped=msg + "; case skipped")
+    missing = [c for c in _SAMPLE_COLUMNS if c not in primary.columns]
+    if missing:
+        raise EfficiencyMapError(f"drives_primary lacks columns {missing}")
+    check_battery_sign(primary, params.get("sign_check") or {})
+    primary = sorted_by_drive_time(primary)
+    gear = gear_of(primary, vehicle)
+    speed = primary["motor_speed_rpm"].to_numpy(dtype=float)
+    torque = primary["motor_torque_nm"].to_numpy(dtype=float)
+    soc = primary["soc_pct"].to_numpy(dtype=float)
+    t_min = float(params.get("min_torque_nm", 0.0))
+    in_gear = gear == gear_wanted
+    if not in_gear.any():
+        raise NoSamplesError(
+            f"case gear{gear_wanted}_{direction}: drives_primary has no sample in gear "
+            f"{gear_wanted} (gears seen: {sorted(set(gear[np.isfinite(gear)].astype(int)))}); "
+            "drive that gear or remove the case from parameters_efficiency_map.yml"
+        )
+    ok = in_gear & ~primary["neutral"].fillna(False).to_numpy(dtype=bool)
+    ok &= ~primary["gap"].fillna(False).to_numpy(dtype=bool)
+    ok &= speed >= float(params.get("min_motor_speed_rpm", 0.0))
+    ok &= (torque >= t_min) if direction == "motoring" else (torque <= -t_min)
+    for c in ("battery_current_a", "battery_voltage_v"):
+        ok &= np.isfinite(primary[c].to_numpy(dtype=float))
+    if not ok.any():
+        raise NoSamplesError(
+            f"case gear{gear_wanted}_{direction}: {int(in_gear.sum())} samples in gear "
+            f"{gear_wanted}, none with {direction} torque (|T| >= {t_min} N m) at "
+            f">= {params.get('min_motor_speed_rpm', 0)} 1/min"
+        )
+    lo, hi = float(params["soc_min_pct"]), float(params["soc_max_pct"])
+    if not np.isfinite(soc[ok]).any():  # hv_battery_soc not logged: the window cannot apply
+        logger.warning("efficiency_map gear%d_%s: no SOC values (hv_battery_soc not logged); "
+                       "the SOC window %s..%s %% is not applied", gear_wanted, direction, lo, hi)
+        soc = np.full(soc.shape, 0.5 * (lo + hi))
+    in_soc = ok & (soc >= lo) & (soc <= hi)
+    if not in_soc.any():
+        seen = soc[ok & np.isfinite(soc)]
+        rng = f"{seen.min():.1f}..{seen.max():.1f} %" if seen.size else "no SOC values"
+        raise NoSamplesError(
+            f"case gear{gear_wanted}_{direction}: the SOC window soc_min_pct={lo} .. "
+            f"soc_max_pct={hi} removes all {int(ok.sum())} samples (their SOC: {rng}); widen "
+            "the window in parameters_efficiency_map.yml"
+        )
+    keep = in_soc & ~near_shift(primary, gear, float(params.get("exclude_around_shift_s", 0.0)))
+    seg = label_segments(primary, keep, min_samples=int(params.get("min_segment_samples", 1)))
+    rows = seg.to_numpy() >= 0
+    if not rows.any():
+        raise NoSamplesError(
+            f"case gear{gear_wanted}_{direction}: no contiguous run of "
+            f">= {params.get('min_segment_samples')} samples away from gear changes"
+        )
+    samples = primary.loc[rows, list(_SAMPLE_COLUMNS)].copy()
+    samples["segment"] = seg.to_numpy()[rows]
+    samples["aux_power_w"] = samples["aux_power_w"].astype(float)
+    samples = samples.reset_index(drop=True)
+    return MapState(gear_wanted, direction, pd.DataFrame()).evolve(
+        "select_gear_samples", samples=samples
+    )
+
+
+# ------------------------------------------------------------------------------ preprocessing
+def smooth(state: MapState, params: dict[str, Any]) -> MapState:
+    """Time-domain smoothing (seed 2.6.1; Table 3.6 ids 3-4) of a column group, per segment.
+
+    ``spec``: a smoothing spec of :mod:`onroad.signals.filters` (windows in 10 Hz samples);
+    ``columns``: ``all``, ``mechanical`` (motor speed, torque) or ``electrical`` (battery
+    current, voltage, auxiliary power).
+    """
+    if state.skipped:
+        return state
+    spec = normalise_spec(params.get("spec"))
+    group = params.get("columns", "all")
+    if group not in COLUMN_GROUPS:
+        raise EfficiencyMapError(
+            f"efficiency_map.smooth.columns must be one of {sorted(COLUMN_GROUPS)}, got {group!r}"
+        )
+    samples = smooth_segments(state.samples, list(COLUMN_GROUPS[group]), spec, by="segment")
+    return state.evolve("smooth", samples=samples)
+
+
+def compute_efficiency(state: MapState, params: dict[str, Any]) -> MapState:
+    """Momentary drivetrain efficiency (seed eq. 2.13), 0..1.
+
+    ``P_mech = T*w`` (W, w in rad/s), ``P_el = U*I - P_aux`` (W). Motoring:
+    ``eta = P_mech / P_el``; regen (both powers negative): ``eta = P_el / P_mech``. Samples with
+    a non-positive ratio are kept as such (the limits remove them). ``aux_power_missing``:
+    ``zero`` (a NaN auxiliary power counts as 0 W) or ``drop``.
+    """
+    if state.skipped:
+        return state
+    s = state.samples.copy()
+    aux = s["aux_power_w"].to_numpy(dtype=float)
+    if params.get("aux_power_missing", "zero") == "zero":
+        aux = np.nan_to_num(aux)
+    p_mech = s["motor_torque_nm"].to_numpy(dtype=float) * rpm_to_radps(
+        s["motor_speed_rpm"].to_numpy(dtype=float)
+    )
+    p_el = s["battery_voltage_v"].to_numpy(dtype=float) * s["battery_current_a"].to_numpy(
+        dtype=float
+    ) - aux
+    with np.errstate(divide="ignore", invalid="ignore"):
+        eta = p_mech / p_el if state.direction == "motoring" else p_el / p_mech
+    s["mechanical_power_w"], s["electrical_power_w"], s["efficiency"] = p_mech, p_el, eta
+    s = s[np.isfinite(eta)].reset_index(drop=True)
+    return state.evolve("compute_efficiency", samples=s)
+
+
+def limit_efficiency(state: MapState, params: dict[str, Any]) -> MapState:
+    """Keep ``eta_min <= eta <= eta_max`` (seed Table 3.6 ids 5-6; 0..1, not percent)."""
+    if state.skipped:
+        return state
+    _require(params, ("eta_min", "eta_max"), "limit_efficiency")
+    lo, hi = float(params["eta_min"]), float(params["eta_max"])
+    if not 0.0 <= lo < hi <= 1.5:
+        raise EfficiencyMapError(
+            f"efficiency_map.limit_efficiency: need 0 <= eta_min < eta_max (fractions 0..1, not "
+            f"percent), got eta_min={lo}, eta_max={hi}"
+        )
+    eta = state.samples["efficiency"].to_numpy()
+    keep = (eta >= lo) & (eta <= hi)
+    if not keep.any():
+        q = np.nanpercentile(eta, [5, 50, 95]) if eta.size else [np.nan] * 3
+        raise NoSamplesError(
+            f"case {state.case}: the efficiency limits {lo}..{hi} remove all {eta.size} samples "
+            f"(their 5/50/95 % quantiles: {q[0]:.3f}/{q[1]:.3f}/{q[2]:.3f})"
+        )
+    return state.evolve("limit_efficiency", samples=state.samples[keep].reset_index(drop=True))
+
+
+def normalise_operating_points(
+    state: MapState, params: dict[str, Any], vehicle: dict[str, Any]
+) -> MapState:
+    """Normalise speed and torque (seed 3.3.2: divide by their maxima) for the 2-D steps.
+
+    ``scale: vehicle`` divides by ``max_motor_speed_rpm`` and ``max_motor_torque_nm`` of
+    vehicle.yml (the same plane for every configuration); ``scale: data`` by the selection's
+    largest ``|speed|`` and ``|torque|``. Regen torques stay negative.
+    """
+    if state.skipped:
+        return state
+    how = params.get("scale", "vehicle")
+    s = state.samples.copy()
+    if how == "vehicle":
+        ss, ts = float(vehicle["max_motor_speed_rpm"]), float(vehicle["max_motor_torque_nm"])
+    elif how == "data":
+        ss = float(s["motor_speed_rpm"].abs().max())
+        ts = float(s["motor_torque_nm"].abs().max())
+    else:
+        raise EfficiencyMapError(
+            f"efficiency_map.normalise_operating_points.scale must be 'vehicle' or 'data', "
+            f"got {how!r}"
+        )
+    s["speed_norm"] = s["motor_speed_rpm"].to_numpy(dtype=float) / ss
+    s["torque_norm"] = s["motor_torque_nm"].to_numpy(dtype=float) / ts
+    return state.evolve(
+        "normalise_operating_points", samples=s, speed_scale_rpm=ss, torque_scale_nm=ts
+    )
+
+
+# ------------------------------------------------------------------------------ mining
+def smooth_operating_plane(state: MapState, params: dict[str, Any]) -> MapState:
+    """2-D smoothing / regression on the normalised plane (seed 2.6.1/2.6.2; Table 3.6 id 7).
+
+    ``spec``: a spec of :mod:`onroad.fitting.surface` (none, gaussian, grid, idw,
+    random_forest). Adds ``efficiency_smoothed`` at every sample.
+    """
+    if state.skipped:
+        return state
+    s = state.samples.copy()
+    s["efficiency_smoothed"] = smooth_surface(
+        s["speed_norm"].to_numpy(), s["torque_norm"].to_numpy(), s["efficiency"].to_numpy(),
+        params.get("spec"),
+    )
+    return state.evolve("smooth_operating_plane", samples=s)
+
+
+CHAIN = Chain(
+    "efficiency_map",
+    (
+        Stage("select_gear_samples", select_gear_samples, "gear_samples", "selection",
+              ("vehicle",)),
+        Stage("smooth", smooth, "smoothed_samples", "preprocessing"),
+        Stage("compute_efficiency", compute_efficiency, "efficiency_samples", "preprocessing"),
+        Stage("limit_efficiency", limit_efficiency, "limited_samples", "preprocessing"),
+        Stage("normalise_operating_points", normalise_operating_points, "normalised_samples",
+              "transformation", ("vehicle",)),
+        Stage("smooth_operating_plane", smooth_operating_plane, "plane_samples", "mining"),
+        Stage("build_high_fidelity_grid", build_high_fidelity_grid, "map_model", "mining"),
+    ),
+    description="Drivetrain efficiency map of one gear and direction (seed 3.3.2).",
+)
+
+
+def map_table(state: MapState) -> pd.DataFrame:
+    """The final map (results contract ``06_models/efficiency_map/<case>.csv``)."""
+    return empty_map_table() if state.grid is None else state.grid.copy()
+
+
+def sweep_loss(model: MapState, campaign_reference: dict, loss_params: dict) -> float:
+    """RMSE in percentage points of the chain's result against the dynamometer grid.
+
+    The lab grid is ``campaign_reference["efficiency"][gear]`` (motoring; for a regen model its
+    torques are mirrored to negative unless ``loss_params["mirror_regen"]`` is false).
+    ``loss_params`` may set ``max_distance_norm``, ``min_samples``, ``aggregate`` (see
+    :func:`~onroad.pipelines.efficiency_map.evaluation.compare_points`). NaN when there is no
+    reference for the gear, the case was skipped, or no lab point is covered.
+    """
+    if model.skipped:
+        return float("nan")
+    lab = (campaign_reference or {}).get("efficiency", {}).get(model.gear)
+    if lab is None or len(lab) == 0:
+        return float("nan")
+    points = compare_points(model, lab, loss_params or {})
+    return float(comparison_metrics(points)["rmse_pct_points"])

@@ -1,0 +1,122 @@
+"""The high-fidelity grid stage of the efficiency-map chain (seed Table 3.6 ids 8-9)."""
+
+from __future__ import annotations
+
+import logging
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from onroad.fitting.surface import cell_estimates
+from onroad.pipelines.efficiency_map.state import (
+    MAP_COLUMNS,
+    EfficiencyMapError,
+    MapState,
+    NoSamplesError,
+    empty_map_table,
+)
+
+logger = logging.getLogger(__name__)
+
+
+def _require(params: dict[str, Any], keys: tuple[str, ...]) -> None:
+    missing = [k for k in keys if k not in params]
+    if missing:
+        raise EfficiencyMapError(
+            f"efficiency_map.build_high_fidelity_grid: parameters {missing} missing "
+            "(conf/base/parameters_efficiency_map.yml)"
+        )
+
+
+def _axis(values: np.ndarray, step: float, bounds: Any, name: str) -> np.ndarray:
+    if not step > 0:
+        raise EfficiencyMapError(
+            f"efficiency_map.build_high_fidelity_grid.{name}: step must be > 0"
+        )
+    if bounds is None:
+        lo, hi = np.floor(values.min() / step) * step, np.ceil(values.max() / step) * step
+    else:
+        lo, hi = float(bounds[0]), float(bounds[1])
+        if hi <= lo:
+            raise EfficiencyMapError(
+                f"efficiency_map.build_high_fidelity_grid.{name}: range {bounds} is empty"
+            )
+    return lo + step * np.arange(int(np.floor((hi - lo) / step + 1e-9)) + 1)
+
+
+def build_high_fidelity_grid(state: MapState, params: dict[str, Any]) -> MapState:
+    """High-fidelity grid over the covered range only (seed Table 3.6 ids 8-9).
+
+    Nodes every ``speed_step_rpm`` (1/min) x ``torque_step_nm`` (N m) over ``speed_range_rpm``
+    / ``torque_range_nm`` (``null``: the data's range). Each node is estimated from the samples
+    of the four grid cells around it (within one step in each axis), weighted with the bilinear
+    tent ``(1 - |dx|)(1 - |dy|)``: ``node_estimate: plane`` fits a weighted least-squares plane
+    through their smoothed efficiencies and takes its value at the node (unbiased on a locally
+    linear surface whatever the samples' centroid); ``mean`` the weighted mean. A node is
+    *covered* when at least ``min_samples_per_cell`` samples lie within one step and the node
+    lies inside their range widened by half a step in each axis (no extrapolation beyond the
+    data). ``n_samples``: samples within one step; ``std``: tent-weighted spread of the
+    unsmoothed momentary efficiency there.
+    """
+    if state.skipped:
+        return state.evolve("build_high_fidelity_grid", grid=empty_map_table())
+    _require(params, ("speed_step_rpm", "torque_step_nm", "min_samples_per_cell"))
+    s = state.samples
+    speed = s["motor_speed_rpm"].to_numpy(dtype=float)
+    torque = s["motor_torque_nm"].to_numpy(dtype=float)
+    ds, dt = float(params["speed_step_rpm"]), float(params["torque_step_nm"])
+    sa = _axis(speed, ds, params.get("speed_range_rpm"), "speed_range_rpm")
+    ta = _axis(torque, dt, params.get("torque_range_nm"), "torque_range_nm")
+    fi, fj = (speed - sa[0]) / ds, (torque - ta[0]) / dt
+    i0, j0 = np.floor(fi).astype(np.int64), np.floor(fj).astype(np.int64)
+    groups, dxs, dys, ws = [], [], [], []
+    for di in (0, 1):
+        for dj in (0, 1):
+            i, j = i0 + di, j0 + dj
+            dx, dy = fi - i, fj - j  # sample minus node, in steps (-1..1)
+            inside = (i >= 0) & (i < sa.size) & (j >= 0) & (j < ta.size)
+            groups.append(np.where(inside, i * ta.size + j, -1))
+            dxs.append(dx)
+            dys.append(dy)
+            ws.append((1.0 - np.abs(dx)) * (1.0 - np.abs(dy)))
+    group, dx, dy, w = (np.concatenate(v) for v in (groups, dxs, dys, ws))
+    n_cells = sa.size * ta.size
+    eta_s = np.tile(s["efficiency_smoothed"].to_numpy(dtype=float), 4)
+    est, n, _ = cell_estimates(group, dx, dy, eta_s, n_cells,
+                               method=params.get("node_estimate", "plane"), weights=w)
+    _, _, spread = cell_estimates(group, dx, dy, np.tile(s["efficiency"].to_numpy(dtype=float), 4),
+                                  n_cells, method="mean", weights=w)
+    # the node must lie inside the samples' range (+- half a step) in both axes
+    used = (group >= 0) & (w > 0)
+    lo_x, hi_x, lo_y, hi_y = (np.full(n_cells, v) for v in (np.inf, -np.inf, np.inf, -np.inf))
+    np.minimum.at(lo_x, group[used], dx[used])
+    np.maximum.at(hi_x, group[used], dx[used])
+    np.minimum.at(lo_y, group[used], dy[used])
+    np.maximum.at(hi_y, group[used], dy[used])
+    enclosed = (lo_x <= 0.5) & (hi_x >= -0.5) & (lo_y <= 0.5) & (hi_y >= -0.5)
+    # a non-positive estimate is not a physical efficiency (possible with eta_min = 0): not covered
+    covered = (n >= int(params["min_samples_per_cell"])) & enclosed & np.isfinite(est) & (est > 0)
+    gs, gt = np.meshgrid(sa, ta, indexing="ij")
+    grid = pd.DataFrame(
+        {
+            "motor_speed_rpm": gs.ravel()[covered],
+            "motor_torque_nm": gt.ravel()[covered],
+            "efficiency": np.clip(est[covered], 0.0, 1.0),
+            "n_samples": n[covered],
+            "std": spread[covered],
+        },
+        columns=list(MAP_COLUMNS),
+    )
+    if grid.empty:
+        raise NoSamplesError(
+            f"case {state.case}: no grid node has >= {params['min_samples_per_cell']} samples "
+            f"within one step ({len(s)} samples); lower min_samples_per_cell or widen "
+            "speed_step_rpm/torque_step_nm"
+        )
+    logger.info(
+        "efficiency_map %s: %d samples -> %d covered nodes (%.0f x %.0f 1/min, %.0f x %.0f N m)",
+        state.case, len(s), len(grid), grid.motor_speed_rpm.min(), grid.motor_speed_rpm.max(),
+        grid.motor_torque_nm.min(), grid.motor_torque_nm.max(),
+    )
+    return state.evolve("build_high_fidelity_grid", grid=grid)

@@ -1,0 +1,71 @@
+"""The data carried through the efficiency-map chain, and the pipeline's errors."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+from typing import Any
+
+import pandas as pd
+
+DIRECTIONS = ("motoring", "regen")
+MAP_COLUMNS = ("motor_speed_rpm", "motor_torque_nm", "efficiency", "n_samples", "std")
+"""Columns of the map table (results contract: ``06_models/efficiency_map/gear<N>_<dir>.csv``)."""
+COMPARISON_COLUMNS = ("gear", "direction", "mae_pct_points", "rmse_pct_points", "n_points")
+"""Columns of ``08_reporting/efficiency_map_comparison.csv`` (results contract)."""
+
+
+class EfficiencyMapError(ValueError):
+    """Bad input or parameters for the efficiency-map pipeline (base class)."""
+
+
+class NoSamplesError(EfficiencyMapError):
+    """A selection or filter left no samples (named: which filter, which parameter)."""
+
+
+class BatterySignError(EfficiencyMapError):
+    """Battery power has the wrong sign convention in one or more drives."""
+
+
+class MissingGearError(EfficiencyMapError):
+    """A case asks for a gear the vehicle does not have (with ``missing_gear: error``)."""
+
+
+@dataclass(frozen=True)
+class MapState:
+    """What one efficiency-map case carries from stage to stage.
+
+    Attributes:
+        gear: gear number (1 = first gear, as ``vehicle.gear_ratios[0]``).
+        direction: ``"motoring"`` (torque > 0) or ``"regen"`` (torque < 0).
+        samples: the selected 10 Hz samples; columns grow through the stages: ``segment``
+            (contiguous run id), then ``mechanical_power_w``/``electrical_power_w``/
+            ``efficiency`` (0..1, eq. 2.13), ``speed_norm``/``torque_norm`` (dimensionless),
+            ``efficiency_smoothed`` (after the 2-D smoothing).
+        speed_scale_rpm, torque_scale_nm: the normalisation (speed_norm = rpm / scale, ...).
+        grid: the high-fidelity map table (:data:`MAP_COLUMNS`, covered cells only).
+        skipped: reason when the case does not apply to this vehicle (then nothing is fitted).
+        log: ``(stage, n_samples_after)`` per stage, for reports and error messages.
+    """
+
+    gear: int
+    direction: str
+    samples: pd.DataFrame
+    speed_scale_rpm: float | None = None
+    torque_scale_nm: float | None = None
+    grid: pd.DataFrame | None = None
+    skipped: str | None = None
+    log: tuple[tuple[str, int], ...] = field(default_factory=tuple)
+
+    @property
+    def case(self) -> str:
+        return f"gear{self.gear}_{self.direction}"
+
+    def evolve(self, stage: str, **changes: Any) -> MapState:
+        """A copy with ``changes``, logging the sample count after ``stage``."""
+        new = replace(self, **changes)
+        return replace(new, log=(*self.log, (stage, len(new.samples))))
+
+
+def empty_map_table() -> pd.DataFrame:
+    """A map table with the contract's columns and no rows (skipped case)."""
+    return pd.DataFrame({c: pd.Series(dtype=float) for c in MAP_COLUMNS})
