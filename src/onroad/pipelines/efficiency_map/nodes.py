@@ -20,7 +20,7 @@ import pandas as pd
 from onroad.fitting.surface import smooth_surface
 from onroad.physics.units import rpm_to_radps
 from onroad.pipelines.efficiency_map.evaluation import compare_points, comparison_metrics
-from onroad.pipelines.efficiency_map.fast_smoothing import smooth_segments
+from onroad.signals.filters import smooth_by_segment as smooth_segments
 from onroad.pipelines.efficiency_map.grid import build_high_fidelity_grid
 from onroad.pipelines.efficiency_map.selection import (
     check_battery_sign,

@@ -1,6 +1,7 @@
 """Segment-wise time-domain smoothing with vectorised fast paths.
 
-Same result as :func:`onroad.signals.filters.smooth_by_segment` (tested for equality), but
+Same result as :func:`onroad.signals.filters.smooth_by_segment_reference` (a groupby calling
+:func:`~onroad.signals.filters.smooth` per segment; tested for equality), but
 without a Python call per segment for the moving average and the EMA, so that a million samples
 in ten thousand segments smooth in well under a second:
 
@@ -24,6 +25,7 @@ import pandas as pd
 from scipy.signal import lfilter, savgol_filter
 
 from onroad.signals.filters import normalise_spec, smooth
+
 
 
 def _bounds(seg: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -6,8 +6,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from onroad.pipelines.efficiency_map.fast_smoothing import smooth_segments
-from onroad.signals.filters import smooth_by_segment
+from onroad.signals.filters import smooth_by_segment as smooth_segments
+from onroad.signals.filters import smooth_by_segment_reference as smooth_by_segment
 
 
 @pytest.fixture
