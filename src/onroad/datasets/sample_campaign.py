@@ -1,0 +1,77 @@
+"""``SampleCampaignDataset``: a save-only Kedro dataset that writes a generated sample campaign
+(:class:`onroad.sample.Campaign`) as a campaign folder (raw-data contract) plus, outside it, the
+ground-truth folder. It refuses to write over an existing complete campaign unless the campaign
+was generated with ``overwrite`` (``sample_data.overwrite: true``)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from kedro.io import AbstractDataset, DatasetError
+
+from onroad.sample.campaign import Campaign
+from onroad.sample.errors import SampleError
+from onroad.sample.writer import write_campaign
+
+
+class SampleCampaignDataset(AbstractDataset[None, Campaign]):
+    """Write-only dataset for the sample campaign.
+
+    Catalog::
+
+        sample_campaign:
+          type: onroad.datasets.sample_campaign.SampleCampaignDataset
+          filepath: data/01_raw/sample_campaign
+          truth: {filepath: data/01_raw/sample_truth}
+
+    The campaign object may carry ``options`` (``campaign_dir``, ``truth_dir``, ``overwrite``,
+    ``progress``) from ``params:sample_data``; folders given there must be the catalog's.
+    """
+
+    def __init__(self, filepath: str, truth: dict | str, progress: bool = True,
+                 metadata: dict[str, Any] | None = None) -> None:
+        self._filepath = Path(filepath)
+        truth_path = truth.get("filepath") if isinstance(truth, dict) else truth
+        if not truth_path:
+            raise DatasetError("SampleCampaignDataset needs truth: {filepath: <folder>}")
+        self._truth = Path(truth_path)
+        self._progress = progress
+        self.metadata = metadata
+
+    def _describe(self) -> dict[str, Any]:
+        return {"filepath": str(self._filepath), "truth": str(self._truth)}
+
+    def _load(self) -> None:
+        raise DatasetError(
+            f"SampleCampaignDataset is save-only: read the campaign at {self._filepath} through "
+            "the ingestion pipeline, and its truth with onroad.sample.truth.load_truth."
+        )
+
+    def _check_same(self, given: str | None, mine: Path, what: str) -> None:
+        if given is None:
+            return
+        if Path(given).resolve() != mine.resolve() and not mine.resolve().as_posix().endswith(
+                Path(given).as_posix()):
+            raise DatasetError(
+                f"sample_data.{what} ({given}) differs from the catalog's sample_campaign folder "
+                f"({mine}); make them agree (conf/base/catalog_sample_data.yml)."
+            )
+
+    def _save(self, data: Campaign) -> None:
+        if not isinstance(data, Campaign):
+            raise DatasetError(f"SampleCampaignDataset saves an onroad.sample.Campaign, got "
+                               f"{type(data).__name__}")
+        opts = getattr(data, "options", {}) or {}
+        self._check_same(opts.get("campaign_dir"), self._filepath, "campaign_dir")
+        self._check_same(opts.get("truth_dir"), self._truth, "truth_dir")
+        try:
+            summary = write_campaign(data, self._filepath, self._truth,
+                                     overwrite=bool(opts.get("overwrite", False)),
+                                     progress=bool(opts.get("progress", self._progress)))
+        except SampleError as exc:
+            raise DatasetError(str(exc)) from exc
+        self._last_summary = summary
+
+    def _exists(self) -> bool:
+        return (self._filepath / "vehicle.yml").is_file()

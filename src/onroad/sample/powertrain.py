@@ -1,0 +1,208 @@
+"""True powertrain of the sample vehicle: motor limits, motor + inverter losses, gearbox losses
+and the battery (seed study sections 2.1.1-2.1.4, 2.3).
+
+All functions are vectorised over numpy arrays. Conventions: motor torque ``torque_nm`` is the
+electromagnetic (air-gap) torque the motor control estimates and sends on CAN, positive when
+driving; motor speed ``speed_radps`` in rad/s (>= 0); powers in W; battery current positive when
+discharging.
+
+Loss model (motor + inverter), W::
+
+    P_cu  = k_cu * (T^2 + (k_fw * T_max_base * max(0, w/w_base - 1))^2)      copper, incl. the
+                                                                             field-weakening d-current
+    P_fe  = (k_h * w + k_e * w^2) * (1 + c_fe_t * |T| / T_max_base)           iron (hysteresis, eddy)
+    P_mech= c_fr * w + c_wind * w^3                                           friction and windage
+    P_inv = P_standby + k_sw * I + k_cond * I^2,  I = |T| / T_max_base + ...  inverter (switching,
+                                                                             conduction)
+
+The drivetrain efficiency as equation 2.13 measures it (battery terminals minus auxiliary power
+against the motor shaft power T*w) is then ``T*w / (T*w + P_loss)`` when motoring and
+``(|T*w| - P_loss) / |T*w|`` when regenerating: the battery's internal resistance is on the
+other side of the terminals and does not enter it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from onroad.physics.units import RPM_PER_RADPS
+from onroad.sample.errors import SampleError
+
+
+@dataclass(frozen=True)
+class MotorModel:
+    """Torque limits and loss model of the traction motor with its inverter.
+
+    Attributes (units in the names): ``max_torque_nm`` (base-speed region), ``max_power_w``
+    (field-weakening region), ``max_speed_rpm``, ``regen_max_torque_nm``, ``regen_max_power_w``,
+    ``regen_fade_kmh`` (handled by the simulation: regeneration fades out below this vehicle
+    speed), loss constants ``k_cu_w_per_nm2``, ``k_fw``, ``k_h_w_per_radps``,
+    ``k_e_w_per_radps2``, ``c_fe_torque``, ``c_fr_w_per_radps``, ``c_wind_w_per_radps3``,
+    ``standby_w``, ``k_sw_w``, ``k_cond_w``.
+    """
+
+    max_torque_nm: float
+    max_power_w: float
+    max_speed_rpm: float
+    regen_max_torque_nm: float
+    regen_max_power_w: float
+    k_cu_w_per_nm2: float
+    k_fw: float
+    k_h_w_per_radps: float
+    k_e_w_per_radps2: float
+    c_fe_torque: float
+    c_fr_w_per_radps: float
+    c_wind_w_per_radps3: float
+    standby_w: float
+    k_sw_w: float
+    k_cond_w: float
+
+    @classmethod
+    def from_params(cls, p: dict) -> "MotorModel":
+        """From a preset's ``motor`` mapping (powers given in kW there)."""
+        losses = p["losses"]
+        return cls(
+            max_torque_nm=float(p["max_torque_nm"]),
+            max_power_w=float(p["max_power_kw"]) * 1e3,
+            max_speed_rpm=float(p["max_speed_rpm"]),
+            regen_max_torque_nm=float(p["regen_max_torque_nm"]),
+            regen_max_power_w=float(p["regen_max_power_kw"]) * 1e3,
+            **{k: float(v) for k, v in losses.items()},
+        )
+
+    @property
+    def base_speed_radps(self) -> float:
+        """Speed where constant torque meets constant power, rad/s."""
+        return self.max_power_w / self.max_torque_nm
+
+    @property
+    def max_speed_radps(self) -> float:
+        return self.max_speed_rpm / RPM_PER_RADPS
+
+    def max_torque_at(self, speed_radps) -> np.ndarray:
+        """Motoring torque limit in N m at ``speed_radps``: constant up to base speed, then
+        constant power; zero above the maximum motor speed."""
+        w = np.abs(np.asarray(speed_radps, dtype=float))
+        t = np.minimum(self.max_torque_nm, self.max_power_w / np.maximum(w, 1e-6))
+        return np.where(w <= self.max_speed_radps * 1.001, t, 0.0)
+
+    def regen_torque_at(self, speed_radps) -> np.ndarray:
+        """Regeneration torque limit (a positive magnitude) in N m at ``speed_radps``."""
+        w = np.abs(np.asarray(speed_radps, dtype=float))
+        return np.minimum(self.regen_max_torque_nm, self.regen_max_power_w / np.maximum(w, 1e-6))
+
+    def loss_w(self, speed_radps, torque_nm) -> np.ndarray:
+        """Motor + inverter loss in W at an operating point (both directions; > 0)."""
+        w = np.abs(np.asarray(speed_radps, dtype=float))
+        t = np.abs(np.asarray(torque_nm, dtype=float))
+        t_ref = self.max_torque_nm
+        fw = self.k_fw * t_ref * np.maximum(0.0, w / self.base_speed_radps - 1.0)
+        p_cu = self.k_cu_w_per_nm2 * (t * t + fw * fw)
+        p_fe = (self.k_h_w_per_radps * w + self.k_e_w_per_radps2 * w * w) * (
+            1.0 + self.c_fe_torque * t / t_ref
+        )
+        p_mech = self.c_fr_w_per_radps * w + self.c_wind_w_per_radps3 * w**3
+        i_rel = np.hypot(t, fw) / t_ref
+        p_inv = self.standby_w + self.k_sw_w * i_rel + self.k_cond_w * i_rel * i_rel
+        return p_cu + p_fe + p_mech + p_inv
+
+    def electrical_power_w(self, speed_radps, torque_nm) -> np.ndarray:
+        """DC power the inverter draws from the HV bus in W (negative when regenerating)."""
+        w = np.abs(np.asarray(speed_radps, dtype=float))
+        t = np.asarray(torque_nm, dtype=float)
+        return t * w + self.loss_w(w, t)
+
+    def efficiency(self, motor_speed_rpm, motor_torque_nm, direction: str = "motoring"):
+        """True drivetrain efficiency (equation 2.13) at motor speed (1/min) and torque (N m).
+
+        ``direction="motoring"``: T*w / (T*w + P_loss); ``"regen"``: (|T*w| - P_loss) / |T*w|
+        (the torque may be given with either sign). NaN where the shaft power is zero.
+        """
+        w = np.abs(np.asarray(motor_speed_rpm, dtype=float)) / RPM_PER_RADPS
+        t = np.abs(np.asarray(motor_torque_nm, dtype=float))
+        p_mech = t * w
+        loss = self.loss_w(w, t)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            if direction == "motoring":
+                eta = p_mech / (p_mech + loss)
+            elif direction == "regen":
+                eta = (p_mech - loss) / p_mech
+            else:
+                raise SampleError(f"direction must be 'motoring' or 'regen', got {direction!r}")
+        return np.where(p_mech > 0.0, eta, np.nan)
+
+
+@dataclass(frozen=True)
+class GearboxModel:
+    """Gearbox + final drive loss: a mesh efficiency on the transmitted torque and a drag torque
+    (N m at the motor side) ``drag_nm + drag_nm_per_krpm * rpm/1000``; zero in neutral (the motor
+    is decoupled, the output-side bearings are part of the neutral road load)."""
+
+    mesh_efficiency: float
+    drag_nm: float
+    drag_nm_per_krpm: float
+
+    @classmethod
+    def from_params(cls, p: dict) -> "GearboxModel":
+        return cls(float(p["mesh_efficiency"]), float(p["drag_nm"]), float(p["drag_nm_per_krpm"]))
+
+    def drag_torque_nm(self, speed_radps) -> np.ndarray:
+        rpm = np.abs(np.asarray(speed_radps, dtype=float)) * RPM_PER_RADPS
+        return self.drag_nm + self.drag_nm_per_krpm * rpm / 1000.0
+
+    def loss_force_n(self, motor_torque_nm, speed_kmh, gear_ratio: float, wheel_radius_m: float):
+        """Extra force in N (at the wheels) that the motor torque must supply beyond the road
+        load in steady driving: ``T*i/r - F_wheel`` for a given wheel force (drag and mesh
+        loss). Used by tests of the constant-speed method to state its expected bias."""
+        t = np.asarray(motor_torque_nm, dtype=float)
+        w = np.asarray(speed_kmh, dtype=float) / 3.6 / wheel_radius_m * gear_ratio
+        t_net = t - self.drag_torque_nm(w)
+        f_wheel = np.where(t_net >= 0, t_net * self.mesh_efficiency, t_net / self.mesh_efficiency)
+        return (t - f_wheel) * gear_ratio / wheel_radius_m
+
+
+@dataclass(frozen=True)
+class BatteryModel:
+    """HV battery: open-circuit voltage vs SOC (piecewise linear table) and a constant internal
+    resistance ``r_int_ohm``; ``capacity_ah``; the terminal current for a terminal power P is the
+    physical root of ``P = (U_ocv - R*I) * I``."""
+
+    soc_points_pct: tuple[float, ...]
+    ocv_points_v: tuple[float, ...]
+    r_int_ohm: float
+    capacity_ah: float
+
+    @classmethod
+    def from_params(cls, p: dict) -> "BatteryModel":
+        soc = tuple(float(x) for x in p["ocv_soc_pct"])
+        ocv = tuple(float(x) for x in p["ocv_v"])
+        if len(soc) != len(ocv) or any(np.diff(soc) <= 0):
+            raise SampleError("sample_data battery.ocv_soc_pct must increase and match "
+                              "battery.ocv_v in length")
+        return cls(soc, ocv, float(p["r_int_ohm"]), float(p["capacity_ah"]))
+
+    def ocv_v(self, soc_pct) -> np.ndarray:
+        return np.interp(np.asarray(soc_pct, dtype=float), self.soc_points_pct, self.ocv_points_v)
+
+    def current_a(self, power_w, soc_pct) -> tuple[np.ndarray, np.ndarray]:
+        """Terminal current (A, + discharging) and terminal voltage (V) for terminal power P."""
+        u0 = self.ocv_v(soc_pct)
+        r = self.r_int_ohm
+        disc = np.maximum(u0 * u0 - 4.0 * r * np.asarray(power_w, dtype=float), 0.0)
+        i = (u0 - np.sqrt(disc)) / (2.0 * r)
+        return i, u0 - r * i
+
+    def simulate(self, power_w: np.ndarray, dt_s: float, soc0_pct: float):
+        """SOC (%), current (A) and terminal voltage (V) over a power trace sampled every
+        ``dt_s`` seconds. Two fixed-point passes make SOC and current consistent (the SOC
+        changes by << 1 % per step, so this converges)."""
+        p = np.asarray(power_w, dtype=float)
+        soc = np.full(p.shape, soc0_pct)
+        for _ in range(2):
+            i, _u = self.current_a(p, soc)
+            charge_ah = np.concatenate([[0.0], np.cumsum(i[:-1]) * dt_s / 3600.0])
+            soc = soc0_pct - 100.0 * charge_ah / self.capacity_ah
+        i, u = self.current_a(p, soc)
+        return soc, i, u
