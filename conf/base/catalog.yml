@@ -1,1 +1,35 @@
 # Shared datasets. Each pipeline keeps its own entries in catalog_<pipeline>.yml.
+# Built by the ingestion pipeline (catalog_ingestion.yml holds its raw inputs and
+# intermediates); read by every algorithm. Versioned: readers get the newest version.
+
+vehicle:            # validated vehicle.yml + rotating_mass_effective_kg, n_gears
+  type: json.JSONDataset
+  filepath: data/03_primary/vehicle.json
+  versioned: true
+  metadata:
+    kedro-viz:
+      layer: primary
+
+drives_meta:        # drives.yml: drive -> {drive_mode, suspension_level, purpose, start, ...}
+  type: json.JSONDataset
+  filepath: data/03_primary/drives_meta.json
+  versioned: true
+  metadata:
+    kedro-viz:
+      layer: primary
+
+campaign_reference: # {road_load: {...}, efficiency: {gear: DataFrame}, shift_strategy: DataFrame|None}
+  type: pickle.PickleDataset
+  filepath: data/03_primary/campaign_reference.pkl
+  versioned: true
+  metadata:
+    kedro-viz:
+      layer: primary
+
+drives_primary:     # one row per 10 Hz sample of every drive, columns onroad.schema.PRIMARY_COLUMNS
+  type: pandas.ParquetDataset
+  filepath: data/03_primary/drives_primary.parquet
+  versioned: true
+  metadata:
+    kedro-viz:
+      layer: primary

@@ -1,0 +1,215 @@
+"""Table shapes of the ingestion pipeline and the conversions between them (no Kedro, no I/O).
+
+* **long** (``drives_decoded``, ``imu_aligned``): one row per signal sample,
+  columns :data:`LONG_COLUMNS` - ``drive``, ``signal`` (canonical name), ``time_s`` (seconds
+  since the drive's first CAN sample, CAN clock), ``value`` (float, canonical unit; NaN for
+  enumerations), ``text`` (enumeration name, else missing), ``source`` (``Message.Signal``,
+  ``decoded:<column>`` or ``imu:<column>``). Samples keep their logged order (duplicates and
+  backward steps included: the resampling step sorts and counts them).
+* **wide** (``drives_resampled``, ``drives_primary``): one row per 10 Hz sample.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Mapping
+
+import numpy as np
+import pandas as pd
+
+from onroad.config.columns import TIME_UNIT_TO_S, ColumnsSpec
+from onroad.datasets.errors import DecodedTableError
+from onroad.schema import ENUM_SIGNALS
+
+LONG_COLUMNS = ("drive", "signal", "time_s", "value", "text", "source")
+
+
+_CATEGORICAL = ("drive", "signal", "text", "source")
+
+
+def empty_long() -> pd.DataFrame:
+    cols = {c: pd.Categorical.from_codes([], pd.Index([], dtype=str)) for c in _CATEGORICAL}
+    cols.update(time_s=np.empty(0), value=np.empty(0))
+    return pd.DataFrame(cols)[list(LONG_COLUMNS)]
+
+
+def signals_to_long(
+    drive: str, signals: Mapping[str, tuple[np.ndarray, np.ndarray, str]], origin_s: float
+) -> pd.DataFrame:
+    """Long rows of one drive from ``name -> (absolute time s, values, source)``.
+
+    Numeric values go to ``value``; object/str values (enumeration names) to ``text``. The
+    text-like columns are categorical (a 40 h campaign has tens of millions of rows).
+    """
+    times, values, names, sources, texts = [], [], [], [], []
+    for name, (t, v, source) in signals.items():
+        t = np.asarray(t, dtype=float)
+        v = np.asarray(v)
+        if t.size == 0:
+            continue
+        numeric = v.dtype.kind in "fiub"
+        times.append(t - origin_s)
+        values.append(v.astype(float) if numeric else np.full(t.size, np.nan))
+        names.append((name, t.size))
+        sources.append((source, t.size))
+        texts.append(None if numeric else np.array([None if x is None else str(x) for x in v],
+                                                   dtype=object))
+    if not times:
+        return empty_long()
+    n_total = sum(n for _, n in names)
+    text = np.full(n_total, None, dtype=object)
+    pos = 0
+    for (_, n), tx in zip(names, texts):
+        if tx is not None:
+            text[pos: pos + n] = tx
+        pos += n
+    return pd.DataFrame({
+        "drive": pd.Categorical.from_codes(np.zeros(n_total, dtype=np.int8),
+                                           pd.Index([drive], dtype=str)),
+        "signal": _repeat_categorical(names),
+        "time_s": np.concatenate(times),
+        "value": np.concatenate(values),
+        "text": _str_categorical(text),
+        "source": _repeat_categorical(sources),
+    })
+
+
+def _repeat_categorical(items: list[tuple[str, int]]) -> pd.Categorical:
+    cats = list(dict.fromkeys(k for k, _ in items))
+    index = {k: i for i, k in enumerate(cats)}
+    codes = np.repeat(np.array([index[k] for k, _ in items], dtype=np.int32),
+                      [n for _, n in items])
+    return pd.Categorical.from_codes(codes, pd.Index(cats, dtype=str))
+
+
+def _str_categorical(values) -> pd.Categorical:
+    """Categorical with text categories (so that parts with no value still combine)."""
+    cat = pd.Categorical(values)
+    cats = pd.Index([str(x) for x in cat.categories], dtype=str)
+    return pd.Categorical.from_codes(cat.codes, cats)
+
+
+def concat_long(frames: Iterable[pd.DataFrame]) -> pd.DataFrame:
+    """Concatenate long tables, keeping the text-like columns categorical."""
+    from pandas.api.types import union_categoricals
+
+    frames = [f for f in frames if len(f)]
+    if not frames:
+        return empty_long()
+    cols: dict[str, object] = {}
+    for c in LONG_COLUMNS:
+        if c in _CATEGORICAL:
+            cols[c] = union_categoricals([_str_categorical(f[c]) for f in frames])
+        else:
+            cols[c] = np.concatenate([f[c].to_numpy(dtype=float) for f in frames])
+    return pd.DataFrame(cols)
+
+
+def long_to_signals(frame: pd.DataFrame) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """``name -> (time_s, values)`` of one drive's long rows (text signals as object arrays)."""
+    out: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+    for name, part in frame.groupby("signal", sort=False, observed=True):
+        t = part["time_s"].to_numpy(dtype=float)
+        text = part["text"]
+        if text.notna().any():
+            vals = text.astype(object).where(text.notna(), None).to_numpy(dtype=object)
+        else:
+            vals = part["value"].to_numpy(dtype=float)
+        out[str(name)] = (t, vals)
+    return out
+
+
+def _numeric(series: pd.Series, column: str, path: str) -> np.ndarray:
+    if pd.api.types.is_numeric_dtype(series) or pd.api.types.is_bool_dtype(series):
+        return series.to_numpy(dtype=float, na_value=np.nan)
+    conv = pd.to_numeric(series, errors="coerce")
+    bad = series.notna() & conv.isna()
+    if bad.mean() > 0.5:
+        example = series[bad].iloc[0]
+        raise DecodedTableError(
+            f"{path}: column {column!r} is not numeric (e.g. {example!r}). Check the decimal "
+            "mark and separator in decoded/columns.yml (`csv: {decimal: ','}`) or map this "
+            "column with `values:` if it is an enumeration."
+        )
+    return conv.to_numpy(dtype=float, na_value=np.nan)
+
+
+TEXT_ENUMS: tuple[str, ...] = (*ENUM_SIGNALS, "spoiler_level")
+
+
+def _enum_text(series: pd.Series, name: str, column: str, path: str) -> np.ndarray:
+    """Enumeration names of a text column; for ``ENUM_SIGNALS`` they must be canonical."""
+    vals = np.array([None if pd.isna(x) else str(x).strip() for x in series], dtype=object)
+    allowed = ENUM_SIGNALS.get(name)
+    if allowed is not None:
+        bad = sorted({v for v in vals if v is not None and v not in allowed})
+        if bad:
+            raise DecodedTableError(
+                f"{path}: column {column!r} ({name}) holds {bad[:5]}, which are not the canonical "
+                f"names {list(allowed)}. Add `values: {{<raw>: <canonical>, ...}}` to its entry "
+                "in decoded/columns.yml."
+            )
+    return vals
+
+
+def table_time_unix_s(table: pd.DataFrame, spec: ColumnsSpec, path: str,
+                      start_unix_s: float | None) -> tuple[np.ndarray, bool]:
+    """Absolute time (Unix s) of each row per ``columns.yml``; second item: True when the
+    absolute origin is known (``unix``, or ``drive_start`` with a drives.yml ``start``)."""
+    col = spec.time.column
+    if col not in table.columns:
+        raise DecodedTableError(
+            f"{path} has no time column {col!r} (columns: {list(table.columns)[:12]}). Set "
+            "`time: {column: ...}` in decoded/columns.yml to the name of its time column."
+        )
+    if spec.time.unit == "datetime":
+        stamps = pd.to_datetime(table[col], errors="coerce", utc=True)
+        t = (stamps - pd.Timestamp(0, tz="UTC")).dt.total_seconds().to_numpy(dtype=float)
+        rel = t if spec.time.origin == "unix" else t - np.nanmin(t)
+    else:
+        rel = _numeric(table[col], col, path) * TIME_UNIT_TO_S[spec.time.unit]
+    if spec.time.origin == "unix":
+        return rel, True
+    if spec.time.origin == "drive_start" and start_unix_s is not None:
+        return rel + float(start_unix_s), True
+    return rel, False
+
+
+def apply_columns_spec(
+    table: pd.DataFrame, spec: ColumnsSpec, path: str, start_unix_s: float | None
+) -> tuple[dict[str, tuple[np.ndarray, np.ndarray, str]], bool]:
+    """Canonical signals of one decoded table: ``name -> (time Unix s, values, source)``.
+
+    Without a ``signals`` map, columns that already carry canonical names are used. A mapped
+    column that is missing is a :class:`DecodedTableError` listing close matches.
+    """
+    import difflib
+
+    from onroad.config.columns import CANONICAL_SIGNALS, ColumnRef
+
+    t, absolute = table_time_unix_s(table, spec, path, start_unix_s)
+    refs = dict(spec.signals) or {
+        c: ColumnRef(column=c) for c in table.columns if c in CANONICAL_SIGNALS
+    }
+    out: dict[str, tuple[np.ndarray, np.ndarray, str]] = {}
+    for name, ref in refs.items():
+        missing = [c for c in ref.source_columns if c not in table.columns]
+        if missing:
+            close = {m: difflib.get_close_matches(m, [str(c) for c in table.columns], n=3)
+                     for m in missing}
+            raise DecodedTableError(
+                f"{path} lacks the column(s) {missing} that decoded/columns.yml maps to "
+                f"{name!r} (close matches: {close}). Fix the column name in columns.yml or "
+                "remove the entry."
+            )
+        if ref.values is not None:
+            raw = table[ref.source_columns[0]]
+            lookup = {str(k): v for k, v in ref.values.items()}
+            vals = np.array([None if pd.isna(x) else lookup.get(str(x).removesuffix(".0"),
+                            lookup.get(str(x))) for x in raw], dtype=object)
+        elif name in TEXT_ENUMS:
+            vals = _enum_text(table[ref.source_columns[0]], name, ref.source_columns[0], path)
+        else:
+            vals = sum(_numeric(table[c], c, path) for c in ref.source_columns)
+            vals = np.asarray(vals, dtype=float) * ref.scale + ref.offset
+        out[name] = (t, vals, "decoded:" + "+".join(ref.source_columns))
+    return out, absolute
