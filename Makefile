@@ -18,7 +18,7 @@ $(STAMP): pyproject.toml | $(BIN)/python
 	touch $(STAMP)
 
 $(SAMPLE): | $(STAMP)
-	$(BIN)/kedro run --pipeline=sample_data
+	$(BIN)/kedro run --pipelines=sample_data
 
 sample: $(SAMPLE)
 

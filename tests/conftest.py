@@ -1,0 +1,97 @@
+"""Session fixtures shared by the test folders: the sample campaign and Kedro runs on it.
+
+The sample campaign (``data/01_raw/sample_campaign``, its truth in ``data/01_raw/sample_truth``)
+is built by ``make test`` before pytest starts (``kedro run --pipeline=sample_data``); the
+fixtures build it too when it is missing, so ``pytest`` alone works in a fresh clone.
+
+``run_kedro(pipeline)`` runs a registered pipeline through a real ``KedroSession`` (the same
+path as ``kedro run``) and returns the project catalog, whose versioned datasets load their
+newest version.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+os.environ.setdefault("KEDRO_DISABLE_TELEMETRY", "true")
+os.environ.setdefault("DO_NOT_TRACK", "1")
+
+PROJECT_ROOT = Path(__file__).resolve().parents[1]
+SAMPLE_DIR = PROJECT_ROOT / "data" / "01_raw" / "sample_campaign"
+TRUTH_DIR = PROJECT_ROOT / "data" / "01_raw" / "sample_truth"
+
+
+def run_kedro(
+    pipeline_name: str,
+    runtime_params: dict[str, Any] | None = None,
+    namespaces: list[str] | None = None,
+    env: str | None = None,
+) -> Any:
+    """Run ``pipeline_name`` like ``kedro run`` and return the project's catalog."""
+    from kedro.framework.session import KedroSession
+    from kedro.framework.startup import bootstrap_project
+
+    bootstrap_project(PROJECT_ROOT)
+    with KedroSession.create(
+        project_path=PROJECT_ROOT, runtime_params=runtime_params, env=env
+    ) as session:
+        session.run(pipeline_names=[pipeline_name], namespaces=namespaces)
+        return session.load_context().catalog
+
+
+def project_catalog(runtime_params: dict[str, Any] | None = None) -> Any:
+    """The project catalog without running anything (newest versions of persisted results)."""
+    from kedro.framework.session import KedroSession
+    from kedro.framework.startup import bootstrap_project
+
+    bootstrap_project(PROJECT_ROOT)
+    with KedroSession.create(project_path=PROJECT_ROOT, runtime_params=runtime_params) as session:
+        return session.load_context().catalog
+
+
+@pytest.fixture(scope="session")
+def sample_campaign() -> Path:
+    """The bundled sample campaign folder (built when missing)."""
+    if not (SAMPLE_DIR / "vehicle.yml").exists():
+        run_kedro("sample_data")
+    return SAMPLE_DIR
+
+
+@pytest.fixture(scope="session")
+def sample_truth(sample_campaign: Path) -> Any:
+    """The ground truth of the sample campaign (``onroad.sample.truth.SampleTruth``)."""
+    from onroad.sample.truth import load_truth
+
+    return load_truth(TRUTH_DIR)
+
+
+@pytest.fixture(scope="session")
+def ingested_catalog(sample_campaign: Path) -> Any:
+    """The catalog after ``kedro run --pipeline=ingestion`` on the sample campaign.
+
+    Set ``ONROAD_REUSE_INGESTION=1`` to reuse the newest ``drives_primary`` instead of running
+    ingestion again (local iteration only; CI always runs it)."""
+    if os.environ.get("ONROAD_REUSE_INGESTION") == "1" and not os.environ.get("CI"):
+        catalog = project_catalog()
+        try:
+            catalog.load("drives_primary")
+            return catalog
+        except Exception:  # noqa: BLE001 - nothing to reuse: run it
+            pass
+    return run_kedro("ingestion")
+
+
+@pytest.fixture(scope="session")
+def sample_primary(ingested_catalog: Any, sample_truth: Any) -> tuple:
+    """(drives_primary DataFrame, vehicle dict, campaign_reference dict, truth) of the sample."""
+    cat = ingested_catalog
+    return (
+        cat.load("drives_primary"),
+        cat.load("vehicle"),
+        cat.load("campaign_reference"),
+        sample_truth,
+    )
