@@ -1,0 +1,202 @@
+"""Build simulation parameter sets from the project's estimated and reference parameters.
+
+A parameter set picks each of the three vehicle parameters of the seed study (road load,
+efficiency maps per gear, shift strategy) from a *source*: ``estimated`` (the on-road pipelines)
+or ``reference`` (the laboratory values in ``campaign_reference``). ``reference`` for all three
+is the seed's laboratory simulation, ``estimated`` for all three its on-road one, and the
+single-parameter variations of Table 5.11 take one parameter from ``estimated`` and the others
+from ``reference``.
+
+Documented assumptions (each is written to the set's ``notes`` and so to the outputs):
+
+* the laboratory reference has motoring maps only; with regeneration on, the reference regen map
+  is the motoring map mirrored to negative torque (eta_regen(n, -T) = eta_motoring(n, T));
+* a reference without a shift strategy, or without a downshift rule (the dyno grid has only the
+  boundary polylines), takes the missing part from the estimated strategy, so that part does not
+  contribute to a difference between the sets.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from onroad.physics.efficiency_lookup import EfficiencyLookup
+from onroad.physics.road_load import RoadLoad
+from onroad.simulation.powertrain import RegenSettings, SimulationSetupError, VehicleSetup
+from onroad.simulation.shift import ShiftStrategy
+
+SOURCES = ("estimated", "reference")
+PARAMETERS = ("road_load", "efficiency_map", "shift_strategy")
+
+
+class MissingParameterError(SimulationSetupError):
+    """A parameter set asks for a parameter that the inputs do not provide."""
+
+
+def road_load_from(obj: Any, what: str) -> RoadLoad:
+    """A :class:`RoadLoad` from a results-contract dict, a reference entry or a RoadLoad."""
+    if isinstance(obj, RoadLoad):
+        return obj
+    if not isinstance(obj, Mapping):
+        raise MissingParameterError(f"{what}: expected a road-load mapping, got {type(obj).__name__}")
+    try:
+        return RoadLoad.from_mapping(dict(obj))
+    except ValueError as exc:
+        raise MissingParameterError(f"{what}: {exc}") from None
+
+
+def mirrored_regen_table(motoring: pd.DataFrame) -> pd.DataFrame:
+    """The motoring map mirrored to negative torque (assumed regen map when none is measured)."""
+    out = motoring.copy()
+    out["motor_torque_nm"] = -out["motor_torque_nm"].astype(float)
+    return out[out["motor_torque_nm"] < 0]
+
+
+def regen_settings(block: Mapping[str, Any] | None) -> RegenSettings:
+    """:class:`RegenSettings` from a conf block (``enabled``, ``max_torque_nm``,
+    ``max_power_w``, ``min_speed_kmh``)."""
+    b = dict(block or {})
+    max_power = b.get("max_power_w")
+    return RegenSettings(
+        enabled=bool(b.get("enabled", False)),
+        max_torque_nm=None if b.get("max_torque_nm") is None else float(b["max_torque_nm"]),
+        max_power_w=float("inf") if max_power is None else float(max_power),
+        min_speed_kmh=float(b.get("min_speed_kmh", 0.0)),
+    )
+
+
+def _maps_for(
+    tables: Mapping[int, pd.DataFrame | None], n_gears: int, what: str
+) -> tuple[EfficiencyLookup, ...]:
+    out = []
+    for g in range(1, n_gears + 1):
+        t = tables.get(g)
+        if t is None or len(t) == 0:
+            raise MissingParameterError(
+                f"{what}: no efficiency map for gear {g} (have gears {sorted(tables)}); the "
+                "efficiency_map pipeline (or reference/efficiency_gear<N>.csv) must provide one"
+            )
+        out.append(EfficiencyLookup.from_table(t, name=f"{what} gear {g}"))
+    return tuple(out)
+
+
+def build_setup(
+    name: str,
+    sources: Mapping[str, str],
+    vehicle: Mapping[str, Any],
+    estimated: Mapping[str, Any],
+    reference: Mapping[str, Any],
+    simulation: Mapping[str, Any],
+    drive_mode: str,
+    hold_gear: int | None = None,
+) -> VehicleSetup:
+    """One parameter set.
+
+    Args:
+        name: the set's name.
+        sources: parameter -> ``estimated`` | ``reference`` for ``road_load``,
+            ``efficiency_map``, ``shift_strategy``.
+        vehicle: the validated vehicle.yml dict (``test_mass_kg``, ``wheel_radius_m``,
+            ``gear_ratios``, ``rotating_mass_effective_kg``, motor limits).
+        estimated / reference: per source, ``road_load`` (mapping or RoadLoad),
+            ``motoring`` {gear: table}, ``regen`` {gear: table}, ``shift_boundary`` (table or
+            None), ``downshift_rule`` (dict or None); absent keys mean "not available".
+        simulation: conf block: ``gearbox_efficiency``, ``gearbox_drag_nm``,
+            ``gearbox_drag_nm_per_krpm``, ``rotor_inertia_kgm2``, ``aux_power_w``, ``idle_power_w``,
+            ``min_efficiency``, ``outside_map_fallback``,
+            ``regeneration`` {...}, ``fallback_hysteresis_kmh``.
+        drive_mode: the drive mode (filters a reference shift table with ``drive_mode``).
+        hold_gear: the mode never shifts and holds this gear (e.g. range mode in gear 2).
+    """
+    for p in PARAMETERS:
+        if sources.get(p) not in SOURCES:
+            raise SimulationSetupError(
+                f"parameter set {name!r}: {p} source must be one of {SOURCES}, got "
+                f"{sources.get(p)!r} (conf cycle_simulation.parameter_sets)"
+            )
+    pick = {"estimated": estimated, "reference": reference}
+    notes: list[str] = []
+    ratios = tuple(float(r) for r in vehicle["gear_ratios"])
+    n_gears = len(ratios)
+    regen = regen_settings(simulation.get("regeneration"))
+
+    rl_src = pick[sources["road_load"]]
+    if rl_src.get("road_load") is None:
+        raise MissingParameterError(
+            f"parameter set {name!r} ({drive_mode}): no {sources['road_load']} road-load model"
+        )
+    road_load = road_load_from(rl_src["road_load"], f"{name} {sources['road_load']} road load")
+
+    em_src = pick[sources["efficiency_map"]]
+    what = f"{name} {sources['efficiency_map']} efficiency map"
+    motoring = _maps_for(em_src.get("motoring") or {}, n_gears, what + " (motoring)")
+    regen_maps: tuple[EfficiencyLookup | None, ...] = (None,) * n_gears
+    if regen.enabled:
+        regen_tables = dict(em_src.get("regen") or {})
+        for g in range(1, n_gears + 1):
+            if regen_tables.get(g) is None or len(regen_tables[g]) == 0:
+                regen_tables[g] = mirrored_regen_table(em_src["motoring"][g])
+                notes.append(
+                    f"{sources['efficiency_map']} gear {g} has no regen map: the motoring map "
+                    "mirrored to negative torque is used"
+                )
+        regen_maps = _maps_for(regen_tables, n_gears, what + " (regen)")
+
+    strategy = None
+    if n_gears > 1 and hold_gear is not None:
+        strategy = ShiftStrategy.holding(int(hold_gear), source=f"{name}:hold_gear")
+    elif n_gears > 1:
+        ss_src = pick[sources["shift_strategy"]]
+        boundary, rule = ss_src.get("shift_boundary"), ss_src.get("downshift_rule")
+        if boundary is None or len(boundary) == 0:
+            boundary = estimated.get("shift_boundary")
+            notes.append(f"no {sources['shift_strategy']} shift boundary: estimated one used")
+        if not rule:
+            rule = estimated.get("downshift_rule")
+            if sources["shift_strategy"] != "estimated":
+                notes.append("reference has no downshift rule: the estimated rule is used")
+        strategy = ShiftStrategy.from_tables(
+            boundary,
+            rule,
+            drive_mode=drive_mode,
+            fallback_hysteresis_kmh=float(simulation.get("fallback_hysteresis_kmh", 5.0)),
+            source=f"{name}:{sources['shift_strategy']}",
+        )
+        if not strategy.has_downshift_rule:
+            notes.append(
+                "no downshift rule or polyline: downshift at the upshift boundary minus "
+                f"{strategy.fallback_hysteresis_kmh} km/h"
+            )
+    rot = vehicle.get("rotating_mass_effective_kg", vehicle.get("rotating_mass_kg"))
+    if rot is None:
+        raise SimulationSetupError(
+            "vehicle: neither rotating_mass_effective_kg nor rotating_mass_kg is given"
+        )
+    mass = vehicle.get("test_mass_kg") or vehicle.get("mass_kg")
+    return VehicleSetup(
+        name=name,
+        road_load=road_load,
+        mass_kg=float(mass),
+        rotating_mass_kg=float(rot),
+        wheel_radius_m=float(vehicle["wheel_radius_m"]),
+        gear_ratios=ratios,
+        motoring_maps=motoring,
+        regen_maps=regen_maps,
+        shift_strategy=strategy,
+        max_motor_torque_nm=float(vehicle.get("max_motor_torque_nm") or np.inf),
+        max_motor_speed_rpm=float(vehicle.get("max_motor_speed_rpm") or np.inf),
+        gearbox_efficiency=float(simulation.get("gearbox_efficiency", 1.0)),
+        gearbox_drag_nm=float(simulation.get("gearbox_drag_nm", 0.0)),
+        gearbox_drag_nm_per_krpm=float(simulation.get("gearbox_drag_nm_per_krpm", 0.0)),
+        rotor_inertia_kgm2=float(simulation.get("rotor_inertia_kgm2", 0.0)),
+        aux_power_w=float(simulation.get("aux_power_w", 0.0)),
+        idle_power_w=float(simulation.get("idle_power_w", 0.0)),
+        min_efficiency=float(simulation.get("min_efficiency", 0.05)),
+        outside_map_fallback=str(simulation.get("outside_map_fallback", "constant_loss")),
+        regen=regen,
+        notes=tuple(dict.fromkeys(notes)),
+    )

@@ -1,0 +1,343 @@
+"""Backward (speed-trace driven) energy simulation of a BEV drivetrain: seed study section 3.4.
+
+Per interval of the trace (see :mod:`onroad.simulation.cycles`):
+
+1. traction force at the wheels ``F_trac = F_drag(v) + F_climb + (m + m_rot) * a``
+   (equations 3.12-3.14; :func:`onroad.physics.longitudinal.traction_force_n`);
+2. motor torque and speed for every gear (equations 3.15-3.17;
+   :func:`onroad.physics.longitudinal.wheel_to_motor`), with an optional gearbox model (mesh
+   efficiency, drag torque) and rotor inertia (none reproduces the seed);
+3. the gear from the shift strategy with hysteresis (:func:`onroad.simulation.shift.select_gears`);
+4. mechanical power ``P_mech = M_motor * omega`` (equation 3.18);
+5. electrical power through the efficiency map of that gear (bilinear lookup,
+   :class:`onroad.physics.efficiency_lookup.EfficiencyLookup`): ``P_elec = P_mech / eta`` when
+   motoring (equation 3.19); when braking either nothing (regeneration off: the seed, positive
+   torque only) or ``P_elec = P_regen * eta_regen`` with ``P_regen`` limited by the motor torque,
+   a power limit and a minimum speed (the rest goes to the friction brakes);
+6. plus the drivetrain standby power where the motor delivers no torque (``idle_power_w``,
+   0 in the seed) and the auxiliary power, integrated with the interval durations to kWh (equation 3.20).
+
+Outside the covered part of a map the lookup falls back to the nearest covered node, whose loss
+power (below its torque) or efficiency is used (:mod:`onroad.simulation.map_fallback`); those
+intervals are counted (``n_outside_map``). Efficiencies are floored at ``min_efficiency`` so a
+poorly covered low-load corner cannot divide by ~0 (counted as ``n_efficiency_floored``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import pandas as pd
+
+from onroad.physics.efficiency_lookup import EfficiencyLookup
+from onroad.physics.longitudinal import traction_force_n, wheel_to_motor
+from onroad.physics.road_load import RoadLoad
+from onroad.physics.units import rpm_to_radps
+from onroad.simulation.cycles import IntervalKinematics
+from onroad.simulation.map_fallback import FALLBACKS, constant_loss_power_w
+from onroad.simulation.shift import ShiftStrategy, select_gears
+
+J_PER_KWH = 3.6e6
+_NO_ROAD_LOAD = RoadLoad(0.0, 0.0, 0.0)
+
+
+class SimulationSetupError(ValueError):
+    """A vehicle parameter set that cannot be simulated (missing map for a gear, bad value)."""
+
+
+@dataclass(frozen=True)
+class RegenSettings:
+    """Regenerative braking switch and limits.
+
+    Attributes:
+        enabled: False reproduces the seed (positive torque only, braking costs nothing).
+        max_torque_nm: largest regenerative motor torque (magnitude), N m; None = the motor's
+            maximum torque.
+        max_power_w: largest regenerative mechanical power at the motor (magnitude), W.
+        min_speed_kmh: below this vehicle speed only the friction brakes act, km/h.
+    """
+
+    enabled: bool = False
+    max_torque_nm: float | None = None
+    max_power_w: float = float("inf")
+    min_speed_kmh: float = 0.0
+
+
+@dataclass(frozen=True)
+class VehicleSetup:
+    """One complete parameter set for the simulation.
+
+    Attributes:
+        name: parameter-set name (``reference``, ``estimated``, ...).
+        road_load: F_drag(v) model (km/h based).
+        mass_kg: test mass, kg. rotating_mass_kg: equivalent rotating mass, kg.
+        wheel_radius_m: dynamic rolling radius, m.
+        gear_ratios: overall motor-to-wheel ratio per gear (index 0 = gear 1).
+        motoring_maps: efficiency lookup per gear for positive torque.
+        regen_maps: efficiency lookup per gear for negative torque (None where absent).
+        shift_strategy: None for a single-speed drivetrain.
+        max_motor_torque_nm, max_motor_speed_rpm: motor limits (counted, and speed forces
+            an upshift).
+        gearbox_efficiency: mesh efficiency of gearbox + final drive on the transmitted torque
+            (1.0: the seed; the maps of eq. 2.13 hold the motor and inverter, not the gearbox).
+        gearbox_drag_nm, gearbox_drag_nm_per_krpm: gearbox drag torque at the motor side,
+            ``drag_nm + drag_nm_per_krpm * rpm / 1000`` N m, in gear only (0: the seed).
+        rotor_inertia_kgm2: motor rotor inertia, adds ``J * j_g * a / r`` motor torque in gear
+            (0: the seed, where the rotating-mass allowance covers it).
+        aux_power_w: constant auxiliary power, W (a replay passes the measured one instead).
+        idle_power_w: drivetrain standby power (inverter, motor control) drawn while the motor
+            delivers no torque (standstill, neutral, friction-only braking), W. The maps of
+            equation 2.13 already hold it wherever the torque is not zero; 0 = the seed.
+        min_efficiency: efficiency floor, 0..1.
+        outside_map_fallback: ``constant_loss`` (default) or ``nearest``: see
+            :mod:`onroad.simulation.map_fallback`.
+        regen: regenerative braking switch and limits.
+        notes: assumptions taken while building the set (reported with the results).
+    """
+
+    name: str
+    road_load: RoadLoad
+    mass_kg: float
+    rotating_mass_kg: float
+    wheel_radius_m: float
+    gear_ratios: tuple[float, ...]
+    motoring_maps: tuple[EfficiencyLookup, ...]
+    regen_maps: tuple[EfficiencyLookup | None, ...]
+    shift_strategy: ShiftStrategy | None
+    max_motor_torque_nm: float = float("inf")
+    max_motor_speed_rpm: float = float("inf")
+    gearbox_efficiency: float = 1.0
+    gearbox_drag_nm: float = 0.0
+    gearbox_drag_nm_per_krpm: float = 0.0
+    rotor_inertia_kgm2: float = 0.0
+    aux_power_w: float = 0.0
+    idle_power_w: float = 0.0
+    min_efficiency: float = 0.05
+    outside_map_fallback: str = "constant_loss"
+    regen: RegenSettings = field(default_factory=RegenSettings)
+    notes: tuple[str, ...] = ()
+
+    def __post_init__(self) -> None:
+        n = len(self.gear_ratios)
+        if n < 1:
+            raise SimulationSetupError(f"parameter set {self.name!r}: no gear ratios given")
+        if len(self.motoring_maps) != n:
+            raise SimulationSetupError(
+                f"parameter set {self.name!r}: {n} gears but {len(self.motoring_maps)} motoring "
+                "efficiency maps; one map per gear is needed"
+            )
+        if self.regen.enabled and any(m is None for m in self.regen_maps[:n]):
+            raise SimulationSetupError(
+                f"parameter set {self.name!r}: regeneration is on but a gear has no regen map"
+            )
+        if not 0.0 < self.gearbox_efficiency <= 1.0 or not 0.0 < self.min_efficiency <= 1.0:
+            raise SimulationSetupError(
+                f"parameter set {self.name!r}: gearbox_efficiency and min_efficiency must be "
+                f"in (0, 1], got {self.gearbox_efficiency}, {self.min_efficiency}"
+            )
+        if self.wheel_radius_m <= 0 or self.mass_kg <= 0:
+            raise SimulationSetupError(
+                f"parameter set {self.name!r}: wheel_radius_m and mass_kg must be positive"
+            )
+        if self.outside_map_fallback not in FALLBACKS:
+            raise SimulationSetupError(
+                f"parameter set {self.name!r}: outside_map_fallback must be one of {FALLBACKS}, "
+                f"got {self.outside_map_fallback!r}"
+            )
+        if n > 1 and self.shift_strategy is None:
+            raise SimulationSetupError(
+                f"parameter set {self.name!r}: {n} gears need a shift strategy"
+            )
+
+    @property
+    def n_gears(self) -> int:
+        return len(self.gear_ratios)
+
+
+@dataclass(frozen=True)
+class SimulationResult:
+    """Per-interval time series (``series``) and the totals (``summary``)."""
+
+    series: pd.DataFrame
+    summary: dict[str, float]
+
+
+def simulate(
+    kin: IntervalKinematics,
+    setup: VehicleSetup,
+    *,
+    braking: np.ndarray | None = None,
+    gear: np.ndarray | None = None,
+    neutral: np.ndarray | None = None,
+    aux_power_w: np.ndarray | None = None,
+    resistance_n: np.ndarray | None = None,
+) -> SimulationResult:
+    """Simulate the energy drawn from the battery over the intervals ``kin``.
+
+    Args:
+        kin: interval kinematics of the trace (time step from the data).
+        setup: the parameter set.
+        braking: brake applied per interval (downshift rule); default: traction force < 0.
+        gear: imposed gear per interval (replay with the measured gear); default: strategy.
+        neutral: True where the drivetrain is open (no motor power); default: never.
+        aux_power_w: auxiliary power per interval, W; default: ``setup.aux_power_w``.
+        resistance_n: driving resistance per interval, N, replacing ``setup.road_load`` (a
+            replay whose suspension level, hence road load, changes along the drive).
+    """
+    v = kin.speed_kmh
+    n = v.size
+    road_load = setup.road_load if resistance_n is None else _NO_ROAD_LOAD
+    force = traction_force_n(
+        v, kin.acceleration_mps2, road_load, setup.mass_kg, setup.rotating_mass_kg,
+        kin.grade_rad,
+    )
+    if resistance_n is not None:
+        force = force + np.where(v > 0.0, np.asarray(resistance_n, dtype=float), 0.0)
+    force = np.broadcast_to(np.asarray(force, dtype=float), (n,)).copy()
+    ratios = np.asarray(setup.gear_ratios, dtype=float)[:, None]
+    torque_g, rpm_g = wheel_to_motor(force[None, :], v[None, :], ratios, setup.wheel_radius_m)
+    eta_gb = setup.gearbox_efficiency
+    torque_g = np.where(torque_g >= 0.0, torque_g / eta_gb, torque_g * eta_gb)
+    torque_g = torque_g + (
+        setup.gearbox_drag_nm + setup.gearbox_drag_nm_per_krpm * rpm_g / 1000.0
+    ) * (v[None, :] > 0.0)
+    if setup.rotor_inertia_kgm2:
+        torque_g = torque_g + setup.rotor_inertia_kgm2 * ratios * (
+            kin.acceleration_mps2[None, :] / setup.wheel_radius_m
+        )
+    brk = force < 0.0 if braking is None else np.asarray(braking, dtype=bool)
+    if gear is None:
+        gears = select_gears(
+            v, torque_g, rpm_g, brk, setup.shift_strategy, setup.max_motor_speed_rpm
+        )
+    else:
+        gears = np.clip(np.asarray(gear, dtype=np.int64), 1, setup.n_gears)
+    idx = gears - 1
+    cols = np.arange(n)
+    torque = torque_g[idx, cols]
+    rpm = rpm_g[idx, cols]
+    if neutral is not None:
+        torque = np.where(np.asarray(neutral, dtype=bool), 0.0, torque)
+    omega = rpm_to_radps(rpm)
+    p_mech = torque * omega
+
+    motoring = p_mech > 0.0
+    braking_power = p_mech < 0.0
+    regen_torque = np.zeros(n)
+    if setup.regen.enabled:
+        t_max = setup.regen.max_torque_nm
+        t_max = setup.max_motor_torque_nm if t_max is None else float(t_max)
+        allowed = braking_power & (v >= setup.regen.min_speed_kmh)
+        t_reg = np.maximum(torque, -t_max)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t_pow = np.where(omega > 0, -setup.regen.max_power_w / omega, -np.inf)
+        regen_torque = np.where(allowed, np.maximum(t_reg, t_pow), 0.0)
+    p_regen_mech = regen_torque * omega
+    p_friction = np.where(braking_power, p_mech - p_regen_mech, 0.0)
+    p_elec, eta_used, outside, floored = electrical_power_w(
+        setup, idx, rpm, np.where(motoring, torque, regen_torque)
+    )  # includes the idle power where the motor delivers no torque
+    aux = np.full(n, float(setup.aux_power_w)) if aux_power_w is None else np.asarray(
+        aux_power_w, dtype=float
+    )
+    idle = np.where((p_mech <= 0.0) & (regen_torque >= 0.0), float(setup.idle_power_w), 0.0)
+    p_batt = p_elec + aux
+    e_batt_j = p_batt * kin.dt_s
+    series = pd.DataFrame(
+        {
+            "time_s": kin.time_s,
+            "dt_s": kin.dt_s,
+            "speed_kmh": v,
+            "acceleration_mps2": kin.acceleration_mps2,
+            "grade_rad": kin.grade_rad,
+            "traction_force_n": force,
+            "gear": gears,
+            "motor_speed_rpm": rpm,
+            "motor_torque_nm": torque,
+            "mechanical_power_w": p_mech,
+            "regen_mechanical_power_w": p_regen_mech,
+            "friction_brake_power_w": p_friction,
+            "efficiency": eta_used,
+            "outside_map": outside,
+            "traction_electrical_power_w": p_elec,
+            "aux_power_w": aux,
+            "battery_power_w": p_batt,
+            "cumulative_energy_kwh": np.cumsum(e_batt_j) / J_PER_KWH,
+        }
+    )
+    distance_km = float(np.sum(v * kin.dt_s) / 3600.0)
+    energy_kwh = float(np.sum(e_batt_j) / J_PER_KWH)
+    t_limit = setup.max_motor_torque_nm
+    summary = {
+        "energy_kwh": energy_kwh,
+        "distance_km": distance_km,
+        "kwh_per_100km": energy_kwh / distance_km * 100.0 if distance_km > 0 else float("nan"),
+        "traction_kwh": float(np.sum(p_elec * kin.dt_s) / J_PER_KWH),
+        "regen_kwh": float(np.sum(np.minimum(p_elec, 0.0) * kin.dt_s) / J_PER_KWH),
+        "aux_kwh": float(np.sum(aux * kin.dt_s) / J_PER_KWH),
+        "idle_kwh": float(np.sum(idle * kin.dt_s) / J_PER_KWH),
+        "wheel_positive_kwh": float(np.sum(np.maximum(force, 0) * v / 3.6 * kin.dt_s) / J_PER_KWH),
+        "wheel_negative_kwh": float(np.sum(np.minimum(force, 0) * v / 3.6 * kin.dt_s) / J_PER_KWH),
+        "friction_brake_kwh": float(np.sum(p_friction * kin.dt_s) / J_PER_KWH),
+        "duration_s": float(np.sum(kin.dt_s)),
+        "n_intervals": int(n),
+        "n_outside_map": int(np.sum(outside)),
+        "n_efficiency_floored": int(np.sum(floored)),
+        "n_over_torque": int(np.sum(np.abs(torque) > t_limit * (1 + 1e-9))),
+        "n_over_speed": int(np.sum(rpm > setup.max_motor_speed_rpm * (1 + 1e-9))),
+        "n_gear_changes": int(np.sum(np.diff(gears) != 0)),
+    }
+    return SimulationResult(series, summary)
+
+
+def electrical_power_w(
+    setup: VehicleSetup, gear_index: np.ndarray, motor_speed_rpm: np.ndarray, torque_nm: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Electrical power at the battery terminals for motor operating points, W (without aux).
+
+    Positive torque goes through the motoring map of the gear (``P_mech / eta``, equation
+    3.19), negative torque through its regen map (``P_mech * eta``; only when regeneration is
+    on, else it costs and returns nothing); outside a map's covered cells the fallback
+    ``setup.outside_map_fallback`` applies (:mod:`onroad.simulation.map_fallback`). Where no map
+    is used (zero torque, or braking without regeneration) the drivetrain draws
+    ``setup.idle_power_w``, which is also the floor of the motoring power. Returns
+    ``(power_w, eta, outside_map, floored)``; ``eta`` (the effective efficiency) is NaN where
+    no map was used.
+    """
+    n = torque_nm.size
+    omega = rpm_to_radps(motor_speed_rpm)
+    p_mech = torque_nm * omega
+    eta = np.full(n, np.nan)
+    loss = np.full(n, np.nan)  # constant-loss fallback where it applies
+    outside = np.zeros(n, dtype=bool)
+    pos = p_mech > 0.0
+    neg = (p_mech < 0.0) & setup.regen.enabled
+    for g in range(setup.n_gears):
+        in_g = gear_index == g
+        for sel, maps, regen in ((pos & in_g, setup.motoring_maps, False),
+                                 (neg & in_g, setup.regen_maps, True)):
+            if not sel.any():
+                continue
+            e, o = maps[g].efficiency(motor_speed_rpm[sel], torque_nm[sel])
+            eta[sel], outside[sel] = e, o
+            if setup.outside_map_fallback == "constant_loss" and o.any():
+                idx = np.flatnonzero(sel)[o]
+                p_loss, below = constant_loss_power_w(
+                    maps[g], motor_speed_rpm[idx], torque_nm[idx], regen
+                )
+                loss[idx[below]] = p_loss[below]
+    floored = np.isfinite(eta) & (eta < setup.min_efficiency)
+    eta = np.where(floored, setup.min_efficiency, eta)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        const = np.isfinite(loss)
+        p_elec = np.where(pos, p_mech / eta, 0.0)
+        p_elec = np.where(neg, p_mech * eta, p_elec)
+        p_elec = np.where(const, p_mech + np.nan_to_num(loss), p_elec)
+        eta = np.where(const & pos, p_mech / p_elec, eta)
+        eta = np.where(const & neg, p_elec / p_mech, eta)
+    # the standby power is a floor when motoring: a map measured as eq. 2.13 holds it, but its
+    # P/eta tends to 0 with the torque while the inverter keeps drawing it
+    p_elec = np.where(pos, np.maximum(p_elec, float(setup.idle_power_w)), p_elec)
+    p_elec = np.where(pos | neg, p_elec, float(setup.idle_power_w))
+    return np.nan_to_num(p_elec), eta, outside, floored

@@ -1,0 +1,1 @@
+"""Tests of the cycle_simulation pipeline (a package, so that module names are unique)."""

@@ -1,0 +1,80 @@
+"""Replay validation on synthetic drives with a known truth: recovery and attribution."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from .cs_synthetic import IDLE_POWER_W, RUNS, estimated_parameters, make_vehicle, synthetic_primary
+from onroad.pipelines.cycle_simulation.nodes import DRIVE_REPLAY_COLUMNS, replay_drives
+
+
+def _run(primary, sim, replay, est):
+    return replay_drives(primary, make_vehicle(2), est, RUNS, sim, replay)
+
+
+def test_replay_with_true_parameters_matches_measured_energy(primary, simulation_params, replay_params):
+    table, details, summary = _run(primary, simulation_params, replay_params, estimated_parameters())
+    assert list(table.columns) == list(DRIVE_REPLAY_COLUMNS)
+    assert len(table) == 3
+    assert table["error_pct"].abs().max() < 1.0
+    assert (details["n_gap_samples_skipped"] == 30).all()
+    assert (details["grade_source"] == "altitude").all()
+    assert (details["gear_agreement_pct"] > 97).all()
+    assert details["idle_power_w"].iloc[0] == pytest.approx(IDLE_POWER_W)
+    stats = dict(zip(summary["statistic"], summary["value"]))
+    assert stats["n_drives"] == 3
+    assert abs(stats["mean_error_pct"]) < 1.0
+
+
+def test_replay_attributes_a_road_load_error_to_the_road_load(primary, simulation_params, replay_params):
+    _, details, _ = _run(primary, simulation_params, replay_params, estimated_parameters(rl_scale=1.10))
+    assert (details["error_pct"] > 2.0).all()
+    assert (details["dominant_parameter"] == "road_load").all()
+    total = details[["error_shift_strategy_pct", "error_road_load_pct", "error_efficiency_map_pct"]].sum(axis=1)
+    np.testing.assert_allclose(total, details["error_pct"], rtol=1e-9)
+    assert details["error_efficiency_map_pct"].abs().max() < 1.0
+
+
+def test_replay_attributes_a_map_error_to_the_efficiency_map(primary, simulation_params, replay_params):
+    _, details, _ = _run(primary, simulation_params, replay_params, estimated_parameters(eta_shift=-0.04))
+    assert (details["dominant_parameter"] == "efficiency_map").all()
+    assert (details["error_efficiency_map_pct"] > 2.0).all()
+    assert details["error_road_load_pct"].abs().max() < 1.5
+
+
+def test_replay_of_a_drive_without_altitude_uses_zero_grade_and_says_so(primary, simulation_params, replay_params):
+    p = primary.copy()
+    p["altitude_m"] = np.nan
+    _, details, _ = _run(p, simulation_params, replay_params, estimated_parameters())
+    assert (details["grade_source"] == "none").all()
+
+
+def test_replay_skips_drives_of_unknown_runs(primary, simulation_params, replay_params):
+    replay = {**replay_params, "drive_mode_runs": {"normal": "nope"}, "default_run": "nope"}
+    table, details, summary = _run(primary, simulation_params, replay, estimated_parameters())
+    assert table.empty and details.empty
+
+
+def test_replay_without_idle_power_misses_the_standby_energy(primary, simulation_params, replay_params):
+    replay = {**replay_params, "idle_power_w": 0.0}
+    _, details, _ = _run(primary, simulation_params, replay, estimated_parameters())
+    _, with_idle, _ = _run(primary, simulation_params, replay_params, estimated_parameters())
+    assert (details["error_pct"] < with_idle["error_pct"] - 0.3).all()
+
+
+def test_drivetrain_loss_is_recovered_from_the_campaign_and_closes_the_gap(simulation_params, replay_params):
+    """Truth with a gearbox (mesh 0.98, drag 0.6 N m) between wheel and logged torque: without a
+    loss model the replay underestimates; the loss fitted on the other drives recovers it."""
+    primary = synthetic_primary(3, gearbox=(0.98, 0.6))
+    _, plain, _ = _run(primary, simulation_params, replay_params, estimated_parameters())
+    assert (plain["error_pct"] < -1.5).all()
+    replay = {**replay_params, "drivetrain_loss": "estimate"}
+    _, fitted, summary = _run(primary, simulation_params, replay, estimated_parameters())
+    assert fitted["error_pct"].abs().max() < 0.7
+    stats = dict(zip(summary["statistic"], summary["value"]))
+    assert stats["drivetrain_loss.gearbox_efficiency"] == pytest.approx(0.98, abs=0.005)
+    assert stats["drivetrain_loss.gearbox_drag_nm"] == pytest.approx(0.6, abs=0.25)
+    assert stats["drivetrain_loss.rotor_inertia_kgm2"] < 0.01
+    # leave-one-drive-out: each drive's loss comes from the others (so they differ slightly)
+    assert fitted["gearbox_drag_nm"].nunique() == 3
