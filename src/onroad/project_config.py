@@ -23,6 +23,11 @@ def remember_config_loader(config_loader: Any) -> None:
     _loader_holder["loader"] = config_loader
 
 
+def forget_config_loader() -> None:
+    """Drop the recorded config loader (tests that run a temporary project call this after)."""
+    _loader_holder.pop("loader", None)
+
+
 def project_parameters() -> dict[str, Any]:
     """The merged parameters (base, run env, runtime ``--params``) as a plain dict."""
     loader = _loader_holder.get("loader")
