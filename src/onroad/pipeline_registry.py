@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from kedro.pipeline import Pipeline
 
+from onroad.pipelines.rlc_constant_speed.pipeline import create_comparison_pipeline
 from onroad.pipelines import (
     cycle_simulation,
     efficiency_map,
@@ -21,7 +22,13 @@ from onroad.pipelines import (
     sweeps,
 )
 
-ANALYSIS = ("rlc_coastdown", "rlc_constant_speed", "efficiency_map", "gear_strategy")
+ANALYSIS = (
+    "rlc_coastdown",
+    "rlc_constant_speed",
+    "road_load_comparison",
+    "efficiency_map",
+    "gear_strategy",
+)
 
 
 def register_pipelines() -> dict[str, Pipeline]:
@@ -34,6 +41,7 @@ def register_pipelines() -> dict[str, Pipeline]:
         "ingestion": ingestion.create_pipeline(),
         "rlc_coastdown": rlc_coastdown.create_pipeline(),
         "rlc_constant_speed": rlc_constant_speed.create_pipeline(),
+        "road_load_comparison": create_comparison_pipeline(),
         "efficiency_map": efficiency_map.create_pipeline(),
         "gear_strategy": gear_strategy.create_pipeline(),
         "cycle_simulation": cycle_simulation.create_pipeline(),

@@ -10,6 +10,7 @@ configuration of the project folder is loaded instead.
 
 from __future__ import annotations
 
+import copy
 from pathlib import Path
 from typing import Any
 
@@ -20,16 +21,20 @@ PROJECT_ROOT = Path(__file__).resolve().parents[2]
 
 def remember_config_loader(config_loader: Any) -> None:
     """Keep the running session's config loader (called by the hook)."""
+    _loader_holder.clear()
     _loader_holder["loader"] = config_loader
 
 
 def forget_config_loader() -> None:
     """Drop the recorded config loader (tests that run a temporary project call this after)."""
-    _loader_holder.pop("loader", None)
+    _loader_holder.clear()
 
 
 def project_parameters() -> dict[str, Any]:
     """The merged parameters (base, run env, runtime ``--params``) as a plain dict."""
+    cached = _loader_holder.get("parameters")
+    if cached is not None:  # resolving every parameters file costs ~1 s: once per loader
+        return copy.deepcopy(cached)
     loader = _loader_holder.get("loader")
     if loader is None:
         from kedro.config import OmegaConfigLoader
@@ -37,10 +42,13 @@ def project_parameters() -> dict[str, Any]:
         loader = OmegaConfigLoader(
             conf_source=str(PROJECT_ROOT / "conf"), base_env="base", default_run_env="local"
         )
+        _loader_holder["loader"] = loader
     try:
-        return dict(loader["parameters"])
+        params = dict(loader["parameters"])
     except KeyError:
-        return {}
+        params = {}
+    _loader_holder["parameters"] = params
+    return copy.deepcopy(params)
 
 
 def cases(section: str, default: list[str] | None = None) -> list[str]:

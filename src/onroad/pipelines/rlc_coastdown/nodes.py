@@ -1,1 +1,385 @@
-"""Nodes of the ``rlc_coastdown`` pipeline."""
+"""Road-load coefficients from coastdowns in neutral (seed study sections 3.3.1, 4.1.1, 5.1.1).
+
+In neutral the traction force is zero, so (eq. 3.1/3.6) ``(m + m_rot) * a = -(F_road + F_climb)``.
+The chain, one stage per KDD step (Figure 3.3, Table 3.4):
+
+1. ``select_coast_segments`` (selection): neutral, no gap, speed above a threshold, steering
+   within a limit, no brake, the case's suspension level / drive mode, minimum length;
+2. ``smooth`` (preprocessing): time-domain smoothing of the speeds (and, with the same filter,
+   pitch, altitude and acceleration, so a causal filter's delay is the same for all);
+3. ``choose_speed_signal`` (preprocessing): CAN or GNSS speed, raw or pitch-corrected
+   (eq. 3.2-3.5, :mod:`onroad.physics.pitch`), with the fallbacks for drives without an IMU;
+4. ``trim_segments`` (preprocessing): cut a time from both ends of each segment;
+5. ``filter_by_derivative`` (preprocessing): reject segments whose speed derivative leaves the
+   plausible coasting range (limits in km/h per second, rate independent);
+6. ``bin_by_speed`` (transformation): per segment and speed bin the mean deceleration (slope of
+   a straight line through v(t) in the bin), bins fully covered only;
+7. ``compute_force`` (transformation): ``F = (m_test + m_rot) * deceleration`` per contribution;
+8. ``fit_road_load`` (mining): per bin the mean force over segments, quadratic fit.
+
+Every stage is ``func(data, params, *extras) -> data`` and pure (see :mod:`onroad.stages`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from onroad.physics.pitch import correct_speed_kmh, drive_grades
+from onroad.physics.road_load import wltp_rotating_mass_kg
+from onroad.physics.units import KMH_PER_MPS
+from onroad.pipelines.rlc_common import (
+    NoSegmentsError,
+    RlcData,
+    RoadLoadParameterError,
+    SignalUnavailableError,
+    aggregate_points,
+    base_masks,
+    check_levels,
+    check_survivors,
+    estimate_sample_rate_hz,
+    fit_points,
+    funnel_row,
+    model_dict,
+    require,
+    run_masks,
+    smooth_stage,
+    sweep_loss_common,
+    take_segments,
+    trim_stage,
+)
+from onroad.stages import Chain, Stage
+
+METHOD = "coastdown"
+SPEED_SIGNALS = ("can_raw", "can_pitch_corrected", "gnss_raw", "gnss_pitch_corrected")
+SAMPLE_COLUMNS = {
+    "drive": "drive", "time_s": "time_s", "vehicle_speed_kmh": "speed_can_kmh",
+    "speed_gnss_kmh": "speed_gnss_kmh", "pitch_deg": "pitch_deg", "altitude_m": "altitude_m",
+    "acceleration_mps2": "acceleration_mps2", "suspension_level": "suspension_level",
+    "drive_mode": "drive_mode",
+}
+
+
+def select_coast_segments(primary: pd.DataFrame, params: dict) -> RlcData:
+    """Coasting segments: neutral gear, speed above ``min_speed_kmh``, |steering| within
+    ``max_steering_angle_deg``, no brake, the case's ``suspension_level`` / ``drive_mode`` (null =
+    any), at least ``min_segment_s`` long. Raises a specific error when there is no neutral
+    sample at all, when the case's level exists on no drive, or when a step removes the last
+    segment."""
+    case = str(params.get("case", "unnamed"))
+    missing = [c for c in SAMPLE_COLUMNS if c not in primary.columns]
+    if missing or "neutral" not in primary.columns:
+        raise SignalUnavailableError(f"drives_primary lacks columns {missing + ['neutral']} needed "
+                                     "for coastdowns; was it written by the ingestion pipeline?")
+    rate = estimate_sample_rate_hz(primary)
+    neutral = primary["neutral"].fillna(False).to_numpy(bool)
+    if "gap" in primary.columns:
+        neutral = neutral & ~primary["gap"].fillna(False).to_numpy(bool)
+    if not neutral.any():
+        raise NoSegmentsError(
+            "no sample of drives_primary is in neutral gear (column 'neutral', CAN signal "
+            "gear_selected_neutral): the campaign has no coastdowns, or the signal is not logged "
+            "or not mapped in can/signal_map.yml. The coastdown method cannot run; use the "
+            "constant-speed method (rlc_constant_speed) instead.")
+    check_levels(primary, params, case, METHOD)
+    vmin = float(require(params, "min_speed_kmh", "select_coast_segments"))
+    masks = [("neutral", neutral, "neutral gear engaged, no signal gap"),
+             ("speed_above_threshold",
+              (primary["vehicle_speed_kmh"] > vmin).fillna(False).to_numpy(bool),
+              f"CAN speed > {vmin:g} km/h"),
+             *base_masks(primary, params, "select_coast_segments")]
+    cum, rows = run_masks(primary, masks, rate, case, METHOD)
+    min_len = int(np.ceil(float(params.get("min_segment_s", 0.0)) * rate))
+    samples = take_segments(primary, cum, min_len, SAMPLE_COLUMNS)
+    rows.append(funnel_row(samples, "min_segment_length", "selection", rate,
+                           f">= {params.get('min_segment_s', 0)} s"))
+    check_survivors(case, METHOD, rows)
+    return RlcData(case=case, method=METHOD, samples=samples, raw=samples, sample_rate_hz=rate,
+                   funnel=tuple(rows))
+
+
+SMOOTHED_COLUMNS = ("speed_can_kmh", "speed_gnss_kmh", "pitch_deg", "altitude_m", "acceleration_mps2")
+
+
+def smooth(data: RlcData, params: dict) -> RlcData:
+    """Smooth the speeds within each segment (``params["spec"]``, samples at 10 Hz), and the
+    pitch, altitude and acceleration with the same filter: a causal filter (EMA) delays the
+    speed by ~(1 - alpha)/alpha samples, and the pitch correction must see the slope at the same
+    (delayed) instant, or on a hilly road the correction is applied ~2 s off."""
+    return smooth_stage(data, params, SMOOTHED_COLUMNS)
+
+
+def choose_speed_signal(data: RlcData, params: dict, vehicle: dict) -> RlcData:
+    """The working speed ``speed_kmh``: CAN or GNSS, raw or pitch-corrected (eq. 3.2-3.5 with the
+    test mass and the effective rotating mass; the integration constant is zero at each segment
+    start).
+
+    ``fallback: true``: a drive without GNSS speed uses CAN speed, a drive without pitch uses
+    the GNSS-altitude grade, else runs uncorrected, each with a note in the results.
+    ``fallback: false``: drives without the asked signal are dropped (a funnel step), and
+    :class:`SignalUnavailableError` when no drive has it.
+    """
+    signal = str(require(params, "speed_signal", "choose_speed_signal"))
+    if signal not in SPEED_SIGNALS:
+        raise RoadLoadParameterError(
+            f"choose_speed_signal.speed_signal {signal!r} is unknown; use one of {SPEED_SIGNALS}")
+    strict = not bool(params.get("fallback", True))
+    want_gnss = signal.startswith("gnss")
+    want_pitch = signal.endswith("pitch_corrected")
+    s = data.samples
+    notes = list(data.notes)
+    gnss = s["speed_gnss_kmh"].to_numpy(float)
+    share = s.assign(_ok=np.isfinite(gnss)).groupby("drive", sort=False)["_ok"].mean()
+    no_gnss = sorted(str(d) for d, v in share.items() if v < 0.9)
+    grade = np.zeros(len(s))
+    sources: dict[str, str] = {}
+    if want_pitch:
+        grade, sources, gnotes = drive_grades(s, params, "choose_speed_signal")
+        notes += gnotes
+    drop: set[str] = set()
+    if strict:
+        if want_gnss:
+            drop |= set(no_gnss)
+        if want_pitch:
+            drop |= {d for d, src in sources.items() if src != "imu_pitch"}
+        if drop and len(drop) == s["drive"].nunique():
+            raise SignalUnavailableError(
+                f"coastdown case {data.case!r} asks for speed_signal {signal!r} with "
+                f"fallback: false, but none of its drives {sorted(drop)} has "
+                f"{'GNSS speed' if want_gnss else ''}{' and ' if want_gnss and want_pitch else ''}"
+                f"{'an IMU pitch' if want_pitch else ''}. Set fallback: true or choose can_raw.")
+    elif want_gnss and no_gnss:
+        notes.append(f"drives {no_gnss} have no GNSS speed: CAN speed used for them")
+    drive = s["drive"].astype(str).to_numpy()
+    use_gnss = want_gnss & ~np.isin(drive, no_gnss) & np.isfinite(gnss)
+    speed = np.where(use_gnss, gnss, s["speed_can_kmh"].to_numpy(float))
+    measured = speed
+    if want_pitch:
+        speed = correct_speed_kmh(s["time_s"].to_numpy(float), speed, grade,
+                                  s["segment"].to_numpy(), float(vehicle["test_mass_kg"]),
+                                  float(vehicle["rotating_mass_effective_kg"]))
+    out = s.assign(speed_kmh=speed, speed_measured_kmh=measured, grade_rad=grade)
+    keep = np.isfinite(speed) & ~np.isin(drive, sorted(drop))
+    out = out.loc[keep].reset_index(drop=True)
+    row = funnel_row(out, "choose_speed_signal", "preprocessing", data.sample_rate_hz,
+                     f"{signal}" + (f", dropped drives without it: {sorted(drop)}" if drop else ""))
+    funnel = (*data.funnel, row)
+    check_survivors(data.case, METHOD, funnel)
+    extra = {**data.extra, "speed_signal": signal, "grade_sources": sources}
+    return replace(data, samples=out, funnel=funnel, notes=tuple(dict.fromkeys(notes)), extra=extra)
+
+
+def trim_segments(data: RlcData, params: dict) -> RlcData:
+    """Cut ``trim_s`` seconds from both ends of every segment (seed: 5 s)."""
+    return trim_stage(data, params)
+
+
+def speed_derivative_kmh_per_s(samples: pd.DataFrame) -> np.ndarray:
+    """Backward difference of ``speed_kmh`` over ``time_s`` in km/h per second within segments
+    (NaN at each segment's first sample)."""
+    v = samples["speed_kmh"].to_numpy(float)
+    t = samples["time_s"].to_numpy(float)
+    seg = samples["segment"].to_numpy()
+    d = np.full(v.size, np.nan)
+    if v.size > 1:
+        dt = np.diff(t)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            d[1:] = np.where((seg[1:] == seg[:-1]) & (dt > 0), np.diff(v) / dt, np.nan)
+    return d
+
+
+def filter_by_derivative(data: RlcData, params: dict) -> RlcData:
+    """Reject whole segments whose speed derivative leaves
+    ``[derivative_min_kmh_per_s, derivative_max_kmh_per_s]`` anywhere (jumps, faulty
+    measurements, non-coasting). Limits are per second, so the sample rate cannot change their
+    meaning (the seed's -0.3 / 0 km/h per sample at 10 Hz are -3 / 0 km/h/s)."""
+    lo = float(require(params, "derivative_min_kmh_per_s", "filter_by_derivative"))
+    hi = float(require(params, "derivative_max_kmh_per_s", "filter_by_derivative"))
+    if lo >= hi:
+        raise RoadLoadParameterError(f"derivative_min_kmh_per_s ({lo}) must be < max ({hi})")
+    s = data.samples
+    d = speed_derivative_kmh_per_s(s)
+    bad = pd.Series((d < lo) | (d > hi), index=s.index).groupby(s["segment"]).transform("any")
+    out = s.loc[~bad.to_numpy(bool)]
+    row = funnel_row(out, "filter_by_derivative", "preprocessing", data.sample_rate_hz,
+                     f"dv/dt within [{lo:g}, {hi:g}] km/h/s")
+    funnel = (*data.funnel, row)
+    check_survivors(data.case, METHOD, funnel)
+    return replace(data, samples=out, funnel=funnel)
+
+
+def bin_by_speed(data: RlcData, params: dict) -> RlcData:
+    """Time to velocity domain (seed section 3.3.1): split each segment into sub-segments, one
+    per speed bin of ``bin_width_kmh`` (bins ``[k*w, (k+1)*w)``); a sub-segment counts only if it
+    covers at least ``min_bin_coverage`` of the bin's width. Its mean deceleration is the slope of
+    a least-squares line through the working (possibly pitch-corrected) v(t), in m/s^2, positive
+    when slowing down.
+
+    Bins are assigned by the *measured* speed (``speed_measured_kmh``), not by the corrected one:
+    ``v_corr = v + dv`` of eq. 3.5 drifts from the true speed by the integrated slope effect (tens
+    of km/h over a long low-speed coastdown on a hilly road), so binning by it would evaluate the
+    road load at the wrong speed. The slope of ``v_corr`` is the slope-free deceleration."""
+    width = float(require(params, "bin_width_kmh", "bin_by_speed"))
+    cover = float(params.get("min_bin_coverage", 0.9))
+    if width <= 0 or not 0 < cover <= 1:
+        raise RoadLoadParameterError(f"bin_width_kmh ({width}) must be > 0, min_bin_coverage "
+                                     f"({cover}) in (0, 1]")
+    s = data.samples
+    v = s["speed_kmh"].to_numpy(float)
+    vm = s["speed_measured_kmh"].to_numpy(float) if "speed_measured_kmh" in s else v
+    t = s["time_s"].to_numpy(float)
+    seg = s["segment"].to_numpy()
+    if v.size == 0:
+        raise NoSegmentsError(f"coastdown case {data.case!r}: no samples left to bin")
+    # numpy group sums over (segment, bin): this stage runs ~1e5 times in a full sweep
+    starts = np.concatenate(([True], seg[1:] != seg[:-1]))
+    t_rel = t - t[np.maximum.accumulate(np.where(starts, np.arange(t.size), 0))]
+    vs, vms = v / KMH_PER_MPS, vm / KMH_PER_MPS
+    bins = np.floor(vm / width).astype(np.int64)
+    b0 = int(bins.min())
+    span = int(bins.max()) - b0 + 1
+    flat, inv = np.unique(seg.astype(np.int64) * span + (bins - b0), return_inverse=True)
+    keys = np.stack((flat // span, flat % span + b0))
+    n = np.bincount(inv).astype(float)
+    st, sv = np.bincount(inv, t_rel), np.bincount(inv, vs)
+    stv, stt = np.bincount(inv, t_rel * vs), np.bincount(inv, t_rel * t_rel)
+    vmin = np.full(n.size, np.inf)
+    vmax = np.full(n.size, -np.inf)
+    np.minimum.at(vmin, inv, vms)
+    np.maximum.at(vmax, inv, vms)
+    den = stt - st * st / n
+    with np.errstate(divide="ignore", invalid="ignore"):
+        slope = np.where(den > 0, (stv - st * sv / n) / den, np.nan)
+    # the samples of a fully crossed bin span its width less one sample step: add that step so
+    # the coverage test means the same at 1 Hz and at 10 Hz
+    span_kmh = (vmax - vmin) * KMH_PER_MPS + np.abs(np.nan_to_num(slope)) * KMH_PER_MPS / data.sample_rate_hz
+    ok = (span_kmh >= cover * width) & (n >= 3) & np.isfinite(slope)
+    contrib = pd.DataFrame({
+        "segment": keys[0, ok], "group": keys[1, ok], "speed_kmh": (keys[1, ok] + 0.5) * width,
+        "deceleration_mps2": -slope[ok], "n_samples": n[ok].astype(np.int64)})
+    used = contrib.groupby("segment")["n_samples"].sum()
+    row = {"step": "bin_by_speed", "kdd_step": "transformation", "n_segments": int(used.size),
+           "n_samples": int(used.sum()), "duration_s": float(used.sum() / data.sample_rate_hz),
+           "note": f"{width:g} km/h bins, coverage >= {cover:.0%}; "
+                   f"{contrib['group'].nunique()} bins filled"}
+    funnel = (*data.funnel, row)
+    check_survivors(data.case, METHOD, funnel)
+    return replace(data, contributions=contrib, funnel=funnel, bin_width_kmh=width)
+
+
+def rotating_mass_kg(vehicle: dict, params: dict) -> float:
+    """``rotating_mass: vehicle`` (vehicle.yml's value, else the WLTP allowance) or ``wltp``."""
+    source = str(params.get("rotating_mass", "vehicle"))
+    if source == "vehicle":
+        return float(vehicle["rotating_mass_effective_kg"])
+    if source == "wltp":
+        return float(wltp_rotating_mass_kg(float(vehicle["mass_kg"])))
+    raise RoadLoadParameterError(f"compute_force.rotating_mass must be vehicle or wltp, got {source!r}")
+
+
+def compute_force(data: RlcData, params: dict, vehicle: dict) -> RlcData:
+    """Resistive force per contribution, eq. 2.11/3.6: ``F = (m_test + m_rot) * deceleration``."""
+    mass = float(vehicle["test_mass_kg"]) + rotating_mass_kg(vehicle, params)
+    contrib = data.contributions.assign(force_n=mass * data.contributions["deceleration_mps2"])
+    return replace(data, contributions=contrib, extra={**data.extra, "inertial_mass_kg": mass})
+
+
+def fit_road_load(data: RlcData, params: dict) -> dict[str, Any]:
+    """Quadratic fit of the per-bin mean force over ``speed_range_kmh`` with outlier rejection
+    (``outlier_threshold_std``, null = none). Returns the model dict (results-contract keys plus
+    diagnostics ``n_points``, ``n_outliers``, ``residual_std_n``, ``mean_bin_spread_n``)."""
+    points = aggregate_points(data.contributions)
+    fit = fit_points(points, params, f"coastdown case {data.case!r}")
+    used = points.loc[fit.inliers]
+    return model_dict(
+        data.case, METHOD, fit, n_segments=data.contributions["segment"].nunique(),
+        half_width_kmh=0.5 * float(data.bin_width_kmh), speed_range_kmh=params["speed_range_kmh"],
+        n_points=fit.n_points, n_outliers=fit.n_outliers, residual_std_n=fit.residual_std_n,
+        mean_bin_spread_n=float(used["force_std_n"].mean()),
+    )
+
+
+CHAIN = Chain(
+    name="rlc_coastdown",
+    description="Road-load coefficients from neutral coastdowns (seed 3.3.1, Figure 3.3)",
+    stages=(
+        Stage("select_coast_segments", select_coast_segments, "coast_segments", "selection"),
+        Stage("smooth", smooth, "coast_smoothed", "preprocessing"),
+        Stage("choose_speed_signal", choose_speed_signal, "coast_speed", "preprocessing",
+              extras=("vehicle",)),
+        Stage("trim_segments", trim_segments, "coast_trimmed", "preprocessing"),
+        Stage("filter_by_derivative", filter_by_derivative, "coast_filtered", "preprocessing"),
+        Stage("bin_by_speed", bin_by_speed, "coast_bins", "transformation"),
+        Stage("compute_force", compute_force, "velocity_bins", "transformation",
+              extras=("vehicle",)),
+        Stage("fit_road_load", fit_road_load, "road_load_fit", "mining"),
+    ),
+)
+
+
+def sweep_loss(model: dict, campaign_reference: dict, loss_params: dict) -> float:
+    """RMSE in N of ``model`` against the reference named ``loss_params["reference"]``, over the
+    overlap of their speed ranges (:func:`onroad.physics.road_load.rmse_between_n`)."""
+    return sweep_loss_common(model, campaign_reference, loss_params)
+
+
+def pitch_correction_effect(
+    smoothed: RlcData, choose: dict, trim: dict, derivative: dict, bins: dict, force: dict,
+    vehicle: dict,
+) -> pd.DataFrame:
+    """Velocity-domain points with and without pitch correction (seed Figure 5.3).
+
+    The chain from ``choose_speed_signal`` to ``compute_force`` runs on the smoothed segments with
+    the pitch-corrected variant of the configured speed source; the uncorrected variant then uses
+    the *same* segments (those the corrected run kept after ``filter_by_derivative``), so the
+    comparison isolates the correction: with the derivative filter applied to raw speeds, downhill
+    coastdowns (which speed up) would be dropped and the survivors' spread would look small.
+    Columns ``variant`` (uncorrected | pitch_corrected), ``group, speed_kmh, force_n,
+    force_std_n`` (NaN for bins with fewer than two segments), ``n_segments``; empty when the
+    corrected variant loses every segment."""
+    base = str(choose.get("speed_signal", "can_raw")).split("_")[0]
+    cols = ["variant", "group", "speed_kmh", "force_n", "force_std_n", "n_segments"]
+    try:
+        corr = choose_speed_signal(smoothed, {**choose, "speed_signal": f"{base}_pitch_corrected"}, vehicle)
+        corr = filter_by_derivative(trim_segments(corr, trim), derivative)
+        kept = set(corr.samples["segment"].unique().tolist())
+        corr = compute_force(bin_by_speed(corr, bins), force, vehicle)
+        raw = choose_speed_signal(smoothed, {**choose, "speed_signal": f"{base}_raw"}, vehicle)
+        raw = trim_segments(raw, trim)
+        raw = replace(raw, samples=raw.samples.loc[raw.samples["segment"].isin(kept)])
+        raw = compute_force(bin_by_speed(raw, bins), force, vehicle)
+    except (NoSegmentsError, SignalUnavailableError):
+        return pd.DataFrame(columns=cols)
+    parts = []
+    for variant, d in (("uncorrected", raw), ("pitch_corrected", corr)):
+        pts = aggregate_points(d.contributions).assign(variant=variant)
+        pts.loc[pts["n_segments"] < 2, "force_std_n"] = np.nan
+        parts.append(pts)
+    return pd.concat(parts, ignore_index=True)[cols]
+
+
+def merge_cases(low_speed: RlcData, high_speed: RlcData, params: dict) -> RlcData:
+    """The compound normal-mode data of seed section 5.1.3: contributions of the
+    ``low_speed_case`` (medium) below ``switch_speed_kmh`` and of the ``high_speed_case`` (low) at
+    and above it, merged for one refit. Segment ids are prefixed with their case."""
+    switch = float(require(params, "switch_speed_kmh", "merge_cases"))
+    parts = []
+    for d, below in ((low_speed, True), (high_speed, False)):
+        c = d.contributions
+        c = c.loc[(c["speed_kmh"] < switch) if below else (c["speed_kmh"] >= switch)]
+        parts.append(c.assign(segment=d.case + ":" + c["segment"].astype(str),
+                              group=c["speed_kmh"].round(6)))
+    contrib = pd.concat(parts, ignore_index=True)
+    case = str(params.get("case", "compound_normal"))
+    row = {"step": "merge_cases", "kdd_step": "transformation",
+           "n_segments": int(contrib["segment"].nunique()), "n_samples": int(contrib["n_samples"].sum()),
+           "duration_s": float(contrib["n_samples"].sum() / low_speed.sample_rate_hz),
+           "note": f"{low_speed.case} below {switch:g} km/h, {high_speed.case} above"}
+    return RlcData(case=case, method=METHOD, samples=low_speed.samples.iloc[:0], raw=low_speed.raw.iloc[:0],
+                   sample_rate_hz=low_speed.sample_rate_hz, funnel=(row,),
+                   notes=tuple(dict.fromkeys((*low_speed.notes, *high_speed.notes))),
+                   contributions=contrib,
+                   bin_width_kmh=max(low_speed.bin_width_kmh or 0, high_speed.bin_width_kmh or 0))

@@ -1,0 +1,166 @@
+"""The coastdown chain on a synthetic campaign with a known road load."""
+
+import numpy as np
+import pandas as pd
+import pytest
+import rlc_synthetic as syn
+
+from onroad.physics.road_load import RoadLoad, rmse_between_n
+from onroad.pipelines.rlc_coastdown.nodes import CHAIN, merge_cases, pitch_correction_effect, sweep_loss
+from onroad.pipelines.rlc_common import (
+    CaseNotFoundError,
+    InsufficientPointsError,
+    NoSegmentsError,
+    SignalUnavailableError,
+    estimate_uncertainty,
+)
+
+
+def run(primary, params, vehicle, upto=None):
+    return CHAIN.run(primary, params, {"vehicle": vehicle}, upto=upto)
+
+
+@pytest.mark.parametrize("level", ["very_low", "low", "medium"])
+def test_each_level_recovers_the_true_road_load(synthetic_primary, coast_params, vehicle, truth, level):
+    model = run(synthetic_primary, coast_params[level], vehicle)
+    assert model["case"] == level and model["method"] == "coastdown"
+    rmse = rmse_between_n(RoadLoad.from_mapping(model), truth[level])
+    assert rmse <= 10.0, f"{level}: RMSE {rmse:.1f} N against the truth"
+    assert model["v_min_kmh"] <= 20 and model["v_max_kmh"] >= 155
+
+
+def test_levels_are_told_apart(synthetic_primary, coast_params, vehicle, truth):
+    """The estimate of each level is closer to its own truth than to the other levels'."""
+    for level in ("very_low", "medium"):
+        rl = RoadLoad.from_mapping(run(synthetic_primary, coast_params[level], vehicle))
+        own = rmse_between_n(rl, truth[level])
+        others = [rmse_between_n(rl, truth[o]) for o in truth if o != level]
+        assert own < min(others)
+
+
+def test_compound_normal_model_matches_the_auto_levelling_truth(synthetic_primary, coast_params, vehicle):
+    medium = run(synthetic_primary, coast_params["medium"], vehicle, upto="compute_force")
+    low = run(synthetic_primary, coast_params["low"], vehicle, upto="compute_force")
+    merged = merge_cases(medium, low, {"case": "compound_normal", "switch_speed_kmh": 65.0})
+    assert merged.contributions.loc[merged.contributions.speed_kmh < 65, "segment"].str.startswith("medium").all()
+    assert merged.contributions.loc[merged.contributions.speed_kmh >= 65, "segment"].str.startswith("low").all()
+    model = CHAIN.stages[-1].func(merged, coast_params["low"]["fit_road_load"])
+    assert model["case"] == "compound_normal"
+    v = np.arange(15, 160.5, 0.5)
+    err = RoadLoad.from_mapping(model).force_n(v) - syn._road_load("auto", v)
+    assert np.sqrt(np.mean(err**2)) <= 12.0
+
+
+def test_pitch_correction_lowers_the_per_bin_spread(synthetic_primary, coast_params, vehicle):
+    p = coast_params["normal"]
+    smoothed = run(synthetic_primary, p, vehicle, upto="smooth")
+    effect = pitch_correction_effect(smoothed, p["choose_speed_signal"], p["trim_segments"],
+                                     p["filter_by_derivative"], p["bin_by_speed"],
+                                     p["compute_force"], vehicle)
+    spread = effect.groupby("variant")["force_std_n"].mean()
+    assert spread["pitch_corrected"] < 0.6 * spread["uncorrected"]
+
+
+def test_a_1_hz_recording_gives_the_same_coefficients(synthetic_primary, coast_params, vehicle):
+    slow = syn.resample_1hz(synthetic_primary)
+    for level in ("low", "medium"):
+        fast_m = run(synthetic_primary, coast_params[level], vehicle)
+        slow_d = run(slow, coast_params[level], vehicle, upto="compute_force")
+        assert slow_d.sample_rate_hz == pytest.approx(1.0)
+        slow_m = CHAIN.stages[-1].func(slow_d, coast_params[level]["fit_road_load"])
+        diff = rmse_between_n(RoadLoad.from_mapping(fast_m), RoadLoad.from_mapping(slow_m))
+        assert diff <= 6.0, f"{level}: 1 Hz differs from 10 Hz by {diff:.1f} N RMSE"
+        # trimming 5 s is 5 s at both rates (not 5 samples): similar kept duration
+        fast_d = run(synthetic_primary, coast_params[level], vehicle, upto="trim_segments")
+        slow_t = run(slow, coast_params[level], vehicle, upto="trim_segments")
+        assert slow_t.funnel[-1]["duration_s"] == pytest.approx(fast_d.funnel[-1]["duration_s"], rel=0.05)
+
+
+def test_bootstrap_ci_brackets_the_estimate(synthetic_primary, coast_params, vehicle):
+    p = coast_params["low"]
+    bins = run(synthetic_primary, p, vehicle, upto="compute_force")
+    fit = CHAIN.stages[-1].func(bins, p["fit_road_load"])
+    model = estimate_uncertainty(bins, fit, {"n_resamples": 60, "confidence": 0.9, "seed": 1},
+                                 p["fit_road_load"])
+    assert set(model) == {"case", "method", "f0_n", "f1_n_per_kmh", "f2_n_per_kmh2", "v_min_kmh",
+                          "v_max_kmh", "n_segments", "ci90"}
+    for key in ("f0_n", "f2_n_per_kmh2"):
+        lo, hi = model["ci90"][key]
+        assert lo <= model[key] <= hi and hi > lo
+
+
+def test_funnel_and_the_error_naming_the_emptying_step(synthetic_primary, coast_params, vehicle):
+    p = coast_params["low"]
+    d = run(synthetic_primary, p, vehicle, upto="compute_force")
+    steps = [r["step"] for r in d.funnel]
+    assert steps[:3] == ["neutral", "speed_above_threshold", "steering_within_limit"]
+    assert "filter_by_derivative" in steps and "bin_by_speed" in steps
+    counts = [r["n_samples"] for r in d.funnel if r["kdd_step"] == "selection"]
+    assert counts == sorted(counts, reverse=True)
+    p["filter_by_derivative"]["derivative_max_kmh_per_s"] = -2.9
+    with pytest.raises(NoSegmentsError, match="step 'filter_by_derivative' removed the last"):
+        run(synthetic_primary, p, vehicle)
+
+
+def test_no_neutral_gear_at_all_is_its_own_error(synthetic_primary, coast_params, vehicle):
+    no_coast = synthetic_primary.assign(neutral=False)
+    with pytest.raises(NoSegmentsError, match="no sample of drives_primary is in neutral"):
+        run(no_coast, coast_params["low"], vehicle)
+
+
+def test_a_suspension_level_no_drive_has(synthetic_primary, coast_params, vehicle):
+    p = coast_params["low"]
+    p["select_coast_segments"]["suspension_level"] = "high"
+    with pytest.raises(CaseNotFoundError, match=r"suspension_level = 'high'.*\['low', 'medium', 'very_low'\]"):
+        run(synthetic_primary, p, vehicle)
+
+
+def test_fewer_speed_bins_than_a_quadratic_needs(synthetic_primary, coast_params, vehicle):
+    p = coast_params["low"]
+    p["fit_road_load"]["speed_range_kmh"] = [40.0, 52.0]
+    with pytest.raises(InsufficientPointsError, match="coastdown case 'low'.*needs at least"):
+        run(synthetic_primary, p, vehicle)
+
+
+def test_fallbacks_without_imu_are_reported(synthetic_primary, coast_params, vehicle):
+    no_alt = synthetic_primary.assign(altitude_m=np.nan)
+    d = run(no_alt, coast_params["very_low"], vehicle, upto="choose_speed_signal")
+    assert any("NOT pitch-corrected" in n for n in d.notes)
+    assert any("CAN speed used" in n for n in d.notes)
+    d2 = run(synthetic_primary, coast_params["very_low"], vehicle, upto="choose_speed_signal")
+    assert set(d2.extra["grade_sources"].values()) == {"gnss_altitude"}
+
+
+def test_asking_strictly_for_a_signal_no_drive_has_is_an_error(synthetic_primary, coast_params, vehicle):
+    p = coast_params["very_low"]
+    p["choose_speed_signal"]["fallback"] = False
+    with pytest.raises(SignalUnavailableError, match="none of its drives"):
+        run(synthetic_primary, p, vehicle)
+    # strict on a level where some drives have an IMU: those without it are dropped
+    p = coast_params["low"]
+    p["choose_speed_signal"]["fallback"] = False
+    d = run(synthetic_primary, p, vehicle, upto="choose_speed_signal")
+    assert not d.samples["drive"].isin(["spoiled_steer", "spoiled_brake"]).any()
+
+
+def test_stages_do_not_mutate_their_input(synthetic_primary, coast_params, vehicle):
+    p = coast_params["low"]
+    before = synthetic_primary.copy()
+    smoothed = run(synthetic_primary, p, vehicle, upto="smooth")
+    snap = smoothed.samples.copy()
+    for sig in ("can_raw", "gnss_pitch_corrected"):
+        CHAIN.run_stage(2, smoothed, {**p, "choose_speed_signal": {**p["choose_speed_signal"],
+                                                                    "speed_signal": sig}},
+                        {"vehicle": vehicle})
+    pd.testing.assert_frame_equal(smoothed.samples, snap)
+    pd.testing.assert_frame_equal(synthetic_primary, before)
+
+
+def test_sweep_loss_is_the_rmse_against_the_named_reference(synthetic_primary, coast_params, vehicle, truth):
+    model = run(synthetic_primary, coast_params["low"], vehicle)
+    ref = {"road_load": {"low": {"f0": truth["low"].f0_n, "f1": truth["low"].f1_n_per_kmh,
+                                 "f2": truth["low"].f2_n_per_kmh2, "v_min_kmh": 15, "v_max_kmh": 160}}}
+    loss = sweep_loss(model, ref, {"reference": "low"})
+    assert loss == pytest.approx(rmse_between_n(RoadLoad.from_mapping(model), truth["low"]))
+    with pytest.raises(ValueError, match="not in reference"):
+        sweep_loss(model, ref, {"reference": "epa"})

@@ -1,0 +1,84 @@
+"""The Kedro pipelines: one namespace per conf case, the compound model, the results-contract
+files written through the project's real catalog entries (conf/base/catalog_rlc.yml)."""
+
+import json
+from pathlib import Path
+
+import pandas as pd
+import pytest
+from kedro.config import OmegaConfigLoader
+from kedro.io import DataCatalog
+from kedro.runner import SequentialRunner
+
+from onroad import project_config
+from onroad.pipelines import rlc_coastdown, rlc_constant_speed
+from onroad.pipelines.rlc_common import MODEL_KEYS
+from onroad.pipelines.rlc_constant_speed.pipeline import create_comparison_pipeline
+
+CONF = Path(project_config.PROJECT_ROOT) / "conf"
+
+
+def _param(params: dict, dotted: str):
+    node = params
+    for part in dotted.split("."):
+        node = node[part]
+    return node
+
+
+def _catalog(tmp_path: Path, feed: dict) -> DataCatalog:
+    loader = OmegaConfigLoader(conf_source=str(CONF), base_env="base", default_run_env="local")
+    cfg = {k: dict(v) for k, v in loader["catalog"].items()
+           if k.startswith(("rlc_", '"rlc_', "road_load"))}
+    for entry in cfg.values():
+        if "filepath" in entry:
+            entry["filepath"] = str(tmp_path / entry["filepath"])
+    catalog = DataCatalog.from_config(cfg)
+    for name, value in feed.items():
+        catalog[name] = value
+    return catalog
+
+
+def test_cases_come_from_conf():
+    names = {n.namespace for n in rlc_coastdown.create_pipeline().nodes}
+    assert {"rlc_coastdown.very_low", "rlc_coastdown.low", "rlc_coastdown.medium",
+            "rlc_coastdown.normal", "rlc_coastdown.compound_normal"} <= names
+    assert {n.namespace for n in rlc_constant_speed.create_pipeline().nodes} >= {"rlc_constant_speed.low"}
+    node_names = {n.name for n in rlc_coastdown.create_pipeline().nodes}
+    assert "rlc_coastdown.low.select_coast_segments" in node_names
+    assert "rlc_coastdown.compound_normal.merge_cases" in node_names
+
+
+@pytest.mark.filterwarnings("ignore")
+def test_full_run_writes_the_contract_files(tmp_path, synthetic_primary, vehicle, truth):
+    pipe = rlc_coastdown.create_pipeline() + rlc_constant_speed.create_pipeline() + create_comparison_pipeline()
+    params = project_config.project_parameters()
+    reference = {"road_load": {k: {"f0": v.f0_n, "f1": v.f1_n_per_kmh, "f2": v.f2_n_per_kmh2,
+                                   "v_min_kmh": 15, "v_max_kmh": 160} for k, v in truth.items()},
+                 "efficiency": {}, "shift_strategy": None}
+    feed = {"drives_primary": synthetic_primary, "vehicle": vehicle, "campaign_reference": reference}
+    feed.update({p: _param(params, p[len("params:"):]) for p in pipe.inputs() if p.startswith("params:")})
+    for name in feed:  # a short bootstrap keeps the test fast; its statistics are tested elsewhere
+        if name.endswith(".estimate_uncertainty"):
+            feed[name] = {**feed[name], "n_resamples": 40}
+    catalog = _catalog(tmp_path, feed)
+    SequentialRunner().run(pipe, catalog)
+
+    jsons = sorted((tmp_path / "data/06_models/road_load").glob("*.json/*/*.json"))
+    names = {p.name for p in jsons}
+    assert {"coastdown_low.json", "coastdown_compound_normal.json", "constant_speed_low.json"} <= names
+    for path in jsons:
+        model = json.loads(path.read_text())
+        assert tuple(model) == MODEL_KEYS
+        assert set(model["ci90"]) == {"f0_n", "f1_n_per_kmh", "f2_n_per_kmh2"}
+    comp = pd.read_csv(next((tmp_path / "data/08_reporting").glob("road_load_comparison.csv/*/*.csv")))
+    assert list(comp.columns) == ["case", "method", "reference", "rmse_n"]
+    low = comp.query("case == 'low' and method == 'coastdown'").set_index("reference")["rmse_n"]
+    assert low["low"] < 10.0 and low["low"] == low.min()
+    assert set(comp["method"]) == {"coastdown", "constant_speed"}
+    funnel = pd.read_csv(next((tmp_path / "data/08_reporting/road_load").glob(
+        "coastdown_very_low_funnel.csv/*/*.csv")))
+    assert {"step", "n_segments", "n_samples", "note"} <= set(funnel.columns)
+    assert funnel["note"].str.contains("GNSS altitude").any()
+    htmls = {p.name for p in (tmp_path / "data/08_reporting").rglob("*.html") if p.is_file()}
+    assert {"coastdown_normal_pitch.html", "coastdown_low_force.html", "coastdown_low_segments.html",
+            "constant_speed_low_force.html", "models.html"} <= htmls
