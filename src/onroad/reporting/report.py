@@ -1,0 +1,366 @@
+"""The campaign report: one self-contained HTML page from the sections of a run.
+
+A report is a list of :class:`Section` objects (overview, road load, efficiency maps, gear
+strategy, cycle simulation, drive replay, sweeps), each built by a ``report_<area>.py`` module
+from the results of one pipeline. A section holds :class:`Block` objects (figure, table, text,
+note) and, when its inputs are missing, a *not available* reason instead of failing the run.
+:func:`render_report` turns the sections into one HTML page: plotly.js is embedded exactly once
+in the page head (no network needed to open it), a table of contents links every section and
+subsection, every table that compares against a reference names it in its caption.
+
+Plain module: nothing here knows Kedro (the ``reporting`` pipeline calls it).
+"""
+
+from __future__ import annotations
+
+import html
+import re
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import pandas as pd
+import plotly.graph_objects as go
+import plotly.io as pio
+
+from onroad.reporting.report_style import REPORT_CSS
+
+REPORT_SCHEMA_VERSION = 1
+"""Bumped when the page structure that tests and readers rely on changes."""
+
+SECTION_ORDER = (
+    "overview", "road_load", "efficiency_map", "gear_strategy", "cycle_simulation",
+    "drive_replay", "sweeps",
+)
+"""Section ids in page order (the ``data-section`` attribute of each ``<section>``)."""
+
+
+class ReportError(ValueError):
+    """A report input or option is malformed (names the section and what to fix)."""
+
+
+@dataclass(frozen=True)
+class Block:
+    """One element of a section.
+
+    Attributes:
+        kind: ``"figure"``, ``"table"``, ``"text"`` or ``"note"``.
+        title: heading shown above the block (subsections are grouped by ``group``).
+        html: the rendered HTML of the block's body.
+        group: subsection title (e.g. the case ``rlc_coastdown.low``); blocks with the same group
+            appear under one ``<h3>`` in the order given.
+        reference: for comparison tables: the reference compared against (shown in the caption).
+    """
+
+    kind: str
+    title: str
+    html: str
+    group: str = ""
+    reference: str = ""
+
+
+@dataclass
+class Section:
+    """One section of the report.
+
+    Attributes:
+        id: one of :data:`SECTION_ORDER` (``data-section`` attribute, anchor).
+        title: heading.
+        intro: one paragraph: what the section shows and which seed section it follows.
+        blocks: figures, tables and notes in order.
+        unavailable: when set, the section shows ``not available: <reason>`` and no blocks.
+        headlines: (label, value) pairs for the terminal summary and the page's key figures.
+    """
+
+    id: str
+    title: str
+    intro: str = ""
+    blocks: list[Block] = field(default_factory=list)
+    unavailable: str = ""
+    headlines: list[tuple[str, str]] = field(default_factory=list)
+
+    def add(self, block: Block | None) -> None:
+        if block is not None:
+            self.blocks.append(block)
+
+    def note(self, text: str, group: str = "") -> None:
+        """Add a note (e.g. one case of several is not available)."""
+        self.blocks.append(note_block(text, group=group))
+
+
+@dataclass
+class Part:
+    """The report content of one case (one modular-pipeline namespace), built by a per-case
+    node and gathered by the section node.
+
+    Attributes:
+        name: the case's namespace, e.g. ``rlc_coastdown.low`` (the subsection title).
+        blocks: the case's figures and tables (their ``group`` is ``name``).
+        rows: named tables with one or a few rows each, concatenated across cases by the
+            section (e.g. ``"coefficients"``, ``"comparison"``).
+        headlines: (label, value) pairs for the summary.
+        unavailable: why the case has no results (the section shows a note).
+    """
+
+    name: str
+    blocks: list[Block] = field(default_factory=list)
+    rows: dict[str, pd.DataFrame] = field(default_factory=dict)
+    headlines: list[tuple[str, str]] = field(default_factory=list)
+    unavailable: str = ""
+
+
+def gather_rows(parts: Iterable[Part], key: str) -> pd.DataFrame:
+    """``parts[*].rows[key]`` concatenated (empty frame when no part has it)."""
+    frames = [p.rows[key] for p in parts if key in p.rows and not p.rows[key].empty]
+    return pd.concat(frames, ignore_index=True) if frames else pd.DataFrame()
+
+
+def add_parts(section: Section, parts: Iterable[Part]) -> None:
+    """Each part's blocks under its own subsection; a part without results becomes a note."""
+    for p in parts:
+        if p.unavailable:
+            section.note(f"{p.name}: not available: {p.unavailable}", group=p.name)
+            continue
+        section.blocks.extend(p.blocks)
+
+
+def slug(text: str) -> str:
+    """An HTML id fragment from free text (``rlc_coastdown.low`` -> ``rlc-coastdown-low``)."""
+    s = re.sub(r"[^0-9a-zA-Z]+", "-", str(text)).strip("-").lower()
+    return s or "x"
+
+
+def is_missing(value: Any) -> bool:
+    """True for None, an empty table/mapping/sequence: an input the section cannot use."""
+    if value is None:
+        return True
+    if isinstance(value, pd.DataFrame):
+        return value.empty
+    if isinstance(value, (Mapping, list, tuple)):
+        return len(value) == 0
+    return False
+
+
+def unavailable(section_id: str, title: str, reason: str, intro: str = "") -> Section:
+    """A section whose inputs are missing: rendered as ``not available: <reason>``."""
+    return Section(id=section_id, title=title, intro=intro, unavailable=reason)
+
+
+# --- blocks -------------------------------------------------------------------------------
+
+
+def _numeric_axis_data(fig: go.Figure) -> dict[str, bool]:
+    """Cartesian axis name (``xaxis``, ``yaxis2``, ...) -> True when a trace puts numbers on it."""
+    out: dict[str, bool] = {}
+    for tr in fig.data:
+        if tr.type in {"table", "pie", "sunburst", "treemap", "indicator", "sankey"}:
+            continue
+        for ax in ("x", "y"):
+            ref = getattr(tr, f"{ax}axis", None) or ax
+            name = f"{ax}axis{ref[1:]}"
+            values = getattr(tr, ax, None)
+            if values is None:
+                if tr.type in {"box", "histogram"}:
+                    out.setdefault(name, True)
+                continue
+            arr = np.asarray(values, dtype=object)
+            numeric = arr.size > 0 and all(
+                v is None or isinstance(v, (int, float, np.integer, np.floating)) for v in arr.ravel()[:200]
+            )
+            out[name] = out.get(name, False) or bool(numeric)
+    return out
+
+
+def axes_without_title(fig: go.Figure) -> list[str]:
+    """Cartesian axes that carry numeric data but have no title (so no unit is stated).
+
+    Annotation-only figures (a 'not available' message) and categorical axes are fine.
+    """
+    layout = fig.to_plotly_json().get("layout", {})
+    missing = []
+    for name, numeric in _numeric_axis_data(fig).items():
+        if not numeric:
+            continue
+        axis = layout.get(name, {})
+        if axis.get("visible") is False:
+            continue
+        if axis.get("matches"):  # shared axis (subplots): the unit is on the axis it matches
+            ref = str(axis["matches"])
+            axis = layout.get(f"{ref[0]}axis{ref[1:]}", axis)
+        title = axis.get("title")
+        text = title.get("text") if isinstance(title, Mapping) else title
+        if not text:
+            missing.append(name)
+    return missing
+
+
+def figure_block(fig: go.Figure, title: str, group: str = "", div_id: str | None = None,
+                 height_px: int | None = None) -> Block:
+    """A plotly figure as a ``<div>`` without plotly.js (the page embeds it once).
+
+    The figure's own title is kept; ``title`` is the block heading (and the anchor).
+    """
+    if not isinstance(fig, go.Figure):
+        raise ReportError(f"figure block {title!r}: expected a plotly Figure, got {type(fig).__name__}")
+    if height_px:
+        fig.update_layout(height=height_px)
+    fig.update_layout(autosize=True)
+    body = pio.to_html(
+        fig, full_html=False, include_plotlyjs=False,
+        div_id=div_id or f"fig-{slug(group)}-{slug(title)}",
+        config={"displaylogo": False, "responsive": True},
+    )
+    return Block(kind="figure", title=title, html=body, group=group)
+
+
+def _format_cell(v: Any, digits: int) -> str:
+    if v is None or v is pd.NA or v is pd.NaT:
+        return ""
+    if isinstance(v, (bool, np.bool_)):
+        return "yes" if v else "no"
+    if isinstance(v, (float, np.floating)):
+        if not np.isfinite(v):
+            return "" if np.isnan(v) else str(v)
+        a = abs(float(v))
+        if a == 0:
+            return "0"
+        if float(v).is_integer() and a < 1e6:
+            return f"{int(v):,d}" if a >= 10000 else str(int(v))
+        if a >= 1000:
+            return f"{v:,.0f}"
+        if a >= 100:
+            return f"{v:.{max(digits - 2, 1)}f}"
+        if a >= 1:
+            return f"{v:.{digits}f}"
+        return f"{v:.{digits + 1}g}" if a < 0.01 else f"{v:.{digits + 1}f}"
+    if isinstance(v, (list, tuple)):
+        return "[" + ", ".join(_format_cell(x, digits) for x in v) + "]"
+    return str(v)
+
+
+def table_html(frame: pd.DataFrame, caption: str = "", digits: int = 3,
+               max_rows: int = 200) -> str:
+    """A compact HTML table: numbers right-aligned, floats to ``digits`` decimals."""
+    shown = frame.head(max_rows)
+    head = "".join(f"<th>{html.escape(str(c))}</th>" for c in shown.columns)
+    rows = []
+    for rec in shown.itertuples(index=False, name=None):
+        cells = []
+        for v in rec:
+            cls = ' class="num"' if isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, bool) else ""
+            cells.append(f"<td{cls}>{html.escape(_format_cell(v, digits))}</td>")
+        rows.append("<tr>" + "".join(cells) + "</tr>")
+    more = ""
+    if len(frame) > max_rows:
+        more = f'<p class="more">{len(frame) - max_rows} more rows in the CSV file.</p>'
+    cap = f"<caption>{caption}</caption>" if caption else ""
+    return (f'<div class="table-wrap"><table class="data">{cap}<thead><tr>{head}</tr></thead>'
+            f"<tbody>{''.join(rows)}</tbody></table>{more}</div>")
+
+
+def table_block(frame: pd.DataFrame, title: str, group: str = "", caption: str = "",
+                digits: int = 3, max_rows: int = 200) -> Block:
+    """A plain table (no reference). Column names carry the units."""
+    return Block(kind="table", title=title, group=group,
+                 html=table_html(frame, html.escape(caption), digits, max_rows))
+
+
+def comparison_block(frame: pd.DataFrame, title: str, reference: str, group: str = "",
+                     caption: str = "", digits: int = 3) -> Block:
+    """A table comparing results against ``reference``: the caption names the reference."""
+    if not str(reference).strip():
+        raise ReportError(f"comparison table {title!r} must name its reference")
+    cap = f'<span class="ref">Reference: {html.escape(reference)}.</span>'
+    if caption:
+        cap += " " + html.escape(caption)
+    return Block(kind="table", title=title, group=group, reference=reference,
+                 html=table_html(frame, cap, digits))
+
+
+def text_block(text: str, title: str = "", group: str = "", preformatted: bool = False) -> Block:
+    """Free text (escaped); ``preformatted`` keeps line breaks (YAML, logs)."""
+    body = f"<pre>{html.escape(text)}</pre>" if preformatted else f"<p>{html.escape(text)}</p>"
+    return Block(kind="text", title=title, html=body, group=group)
+
+
+def note_block(text: str, group: str = "") -> Block:
+    """A highlighted note: something is not available or needs attention."""
+    return Block(kind="note", title="", html=f'<p class="note">{html.escape(text)}</p>', group=group)
+
+
+# --- page ---------------------------------------------------------------------------------
+
+
+
+def _plotly_js() -> str:
+    from plotly.offline import get_plotlyjs
+
+    return get_plotlyjs()
+
+
+def _section_html(sec: Section) -> tuple[str, list[tuple[str, str]]]:
+    """The ``<section>`` and its TOC entries (anchor, title) of the subsections."""
+    sid = f"section-{slug(sec.id)}"
+    parts = [f'<section class="report-section" id="{sid}" data-section="{html.escape(sec.id)}" '
+             f'data-status="{"unavailable" if sec.unavailable else "ok"}">',
+             f"<h2>{html.escape(sec.title)}</h2>"]
+    if sec.intro:
+        parts.append(f'<p class="intro">{html.escape(sec.intro)}</p>')
+    toc: list[tuple[str, str]] = []
+    if sec.unavailable:
+        parts.append(f'<p class="unavailable">not available: {html.escape(sec.unavailable)}</p>')
+        parts.append("</section>")
+        return "\n".join(parts), toc
+    if sec.headlines:
+        items = "".join(f"<dt>{html.escape(k)}</dt><dd>{html.escape(v)}</dd>" for k, v in sec.headlines)
+        parts.append(f'<dl class="headlines">{items}</dl>')
+    group = None
+    for b in sec.blocks:
+        if b.group != group:
+            group = b.group
+            if group:
+                gid = f"{sid}-{slug(group)}"
+                parts.append(f'<h3 id="{gid}">{html.escape(group)}</h3>')
+                toc.append((gid, group))
+        if b.title:
+            parts.append(f"<h4>{html.escape(b.title)}</h4>")
+        cls = {"figure": "figure", "table": "table", "text": "text", "note": "note"}.get(b.kind, "text")
+        parts.append(f'<div class="block {cls}" data-kind="{b.kind}">{b.html}</div>')
+    parts.append("</section>")
+    return "\n".join(parts), toc
+
+
+def order_sections(sections: Iterable[Section]) -> list[Section]:
+    """Sections in :data:`SECTION_ORDER` (unknown ids last, in given order)."""
+    secs = list(sections)
+    rank = {s: i for i, s in enumerate(SECTION_ORDER)}
+    return sorted(secs, key=lambda s: rank.get(s.id, len(rank)))
+
+
+def render_report(sections: Sequence[Section], title: str, subtitle_lines: Sequence[str] = (),
+                  footer: str = "") -> str:
+    """The whole page: head with CSS and plotly.js (once), header, TOC, sections, footer."""
+    secs = order_sections(sections)
+    body, toc_items = [], []
+    for sec in secs:
+        s_html, sub = _section_html(sec)
+        body.append(s_html)
+        entry = f'<li><a href="#section-{slug(sec.id)}">{html.escape(sec.title)}</a>'
+        if sec.unavailable:
+            entry += " <small>(not available)</small>"
+        if sub:
+            entry += "<ol>" + "".join(f'<li><a href="#{a}">{html.escape(t)}</a></li>' for a, t in sub) + "</ol>"
+        toc_items.append(entry + "</li>")
+    sub_html = "".join(f"<p>{html.escape(x)}</p>" for x in subtitle_lines)
+    return (
+        "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
+        f"<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">"
+        f"<meta name=\"onroad-report-schema\" content=\"{REPORT_SCHEMA_VERSION}\">"
+        f"<title>{html.escape(title)}</title><style>{REPORT_CSS}</style>"
+        f"<script type=\"text/javascript\">{_plotly_js()}</script></head><body>"
+        f"<header><h1>{html.escape(title)}</h1>{sub_html}</header>"
+        "<div class=\"layout\"><nav class=\"toc\" id=\"toc\"><strong>Contents</strong><ol>"
+        + "".join(toc_items) + "</ol></nav><main>" + "\n".join(body) + "</main></div>"
+        f"<footer>{html.escape(footer)}</footer></body></html>\n"
+    )
