@@ -26,6 +26,7 @@ run: $(STAMP) $(SAMPLE)
 	$(BIN)/kedro run
 
 test: $(STAMP) $(SAMPLE)
+	sh scripts/install_browser.sh
 	$(BIN)/python -m pytest
 
 viz: $(STAMP)

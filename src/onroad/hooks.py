@@ -26,4 +26,4 @@ class RunSummaryHook:
             from onroad.reporting.summary import print_run_summary
         except ImportError:  # reporting not installed in this build
             return
-        print_run_summary(catalog)
+        print_run_summary(catalog, pipeline)

@@ -52,5 +52,9 @@ def register_pipelines() -> dict[str, Pipeline]:
     for name in ("ingestion", *ANALYSIS, "cycle_simulation", "reporting"):
         default = default + pipes[name]
     pipes["__default__"] = default
-    pipes["all"] = default + pipes["sweeps"]
+    # "all": the sweeps too, and a report that waits for them (reads their fresh outputs)
+    analysis = Pipeline([])
+    for name in ("ingestion", *ANALYSIS, "cycle_simulation"):
+        analysis = analysis + pipes[name]
+    pipes["all"] = analysis + pipes["sweeps"] + reporting.create_pipeline(sweeps_in_run=True)
     return pipes
