@@ -8,7 +8,7 @@ vehicle:            # validated vehicle.yml + rotating_mass_effective_kg, n_gear
   versioned: true
   metadata:
     kedro-viz:
-      layer: primary
+      layer: intermediate
 
 drives_meta:        # drives.yml: drive -> {drive_mode, suspension_level, purpose, start, ...}
   type: json.JSONDataset
@@ -16,7 +16,7 @@ drives_meta:        # drives.yml: drive -> {drive_mode, suspension_level, purpos
   versioned: true
   metadata:
     kedro-viz:
-      layer: primary
+      layer: intermediate
 
 campaign_reference: # {road_load: {...}, efficiency: {gear: DataFrame}, shift_strategy: DataFrame|None}
   type: pickle.PickleDataset
@@ -24,7 +24,7 @@ campaign_reference: # {road_load: {...}, efficiency: {gear: DataFrame}, shift_st
   versioned: true
   metadata:
     kedro-viz:
-      layer: primary
+      layer: intermediate
 
 drives_primary:     # one row per 10 Hz sample of every drive, columns onroad.schema.PRIMARY_COLUMNS
   type: pandas.ParquetDataset

@@ -15,11 +15,11 @@ cycle_simulation.cycles:
 cycle_simulation.estimated_parameters:
   type: MemoryDataset
   copy_mode: assign
-  metadata: {kedro-viz: {layer: model_input}}
+  metadata: {kedro-viz: {layer: models}}
 "cycle_simulation.{run}.parameter_sets":
   type: MemoryDataset
   copy_mode: assign
-  metadata: {kedro-viz: {layer: model_input}}
+  metadata: {kedro-viz: {layer: models}}
 "cycle_simulation.{run}.cycle_energy":
   type: MemoryDataset
   metadata: {kedro-viz: {layer: model_output}}

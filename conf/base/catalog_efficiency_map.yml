@@ -5,11 +5,11 @@
 "efficiency_map.{case}.gear_samples":
   type: MemoryDataset
   copy_mode: assign
-  metadata: {kedro-viz: {layer: intermediate}}
+  metadata: {kedro-viz: {layer: feature}}
 "efficiency_map.{case}.smoothed_samples":
   type: MemoryDataset
   copy_mode: assign
-  metadata: {kedro-viz: {layer: intermediate}}
+  metadata: {kedro-viz: {layer: feature}}
 "efficiency_map.{case}.efficiency_samples":
   type: MemoryDataset
   copy_mode: assign

@@ -5,7 +5,7 @@
 "gear_strategy.{mode}.mode_samples":
   type: MemoryDataset
   copy_mode: assign
-  metadata: {kedro-viz: {layer: intermediate}}
+  metadata: {kedro-viz: {layer: feature}}
 "gear_strategy.{mode}.shift_events_raw":
   type: MemoryDataset
   copy_mode: assign
@@ -45,10 +45,10 @@
 # persisted results
 "gear_strategy.{mode}.shift_events":
   type: pandas.CSVDataset
-  filepath: data/04_feature/gear_strategy/{mode}_shift_events.csv
+  filepath: data/07_model_output/gear_strategy/{mode}_shift_events.csv
   versioned: true
   save_args: {index: false}
-  metadata: {kedro-viz: {layer: feature}}
+  metadata: {kedro-viz: {layer: model_output}}
 "gear_strategy.{mode}.shift_boundary":
   type: pandas.CSVDataset
   filepath: data/06_models/gear_strategy/{mode}.csv

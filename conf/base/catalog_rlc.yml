@@ -7,19 +7,19 @@
 "rlc_coastdown.{case}.coast_segments":
   type: MemoryDataset
   copy_mode: assign
-  metadata: {kedro-viz: {layer: intermediate}}
+  metadata: {kedro-viz: {layer: feature}}
 "rlc_coastdown.{case}.coast_smoothed":
   type: MemoryDataset
   copy_mode: assign
-  metadata: {kedro-viz: {layer: intermediate}}
+  metadata: {kedro-viz: {layer: feature}}
 "rlc_coastdown.{case}.coast_speed":
   type: MemoryDataset
   copy_mode: assign
-  metadata: {kedro-viz: {layer: intermediate}}
+  metadata: {kedro-viz: {layer: feature}}
 "rlc_coastdown.{case}.coast_trimmed":
   type: MemoryDataset
   copy_mode: assign
-  metadata: {kedro-viz: {layer: intermediate}}
+  metadata: {kedro-viz: {layer: feature}}
 "rlc_coastdown.{case}.coast_filtered":
   type: MemoryDataset
   copy_mode: assign
@@ -39,19 +39,19 @@
 "rlc_constant_speed.{case}.cruise_segments":
   type: MemoryDataset
   copy_mode: assign
-  metadata: {kedro-viz: {layer: intermediate}}
+  metadata: {kedro-viz: {layer: feature}}
 "rlc_constant_speed.{case}.cruise_smoothed":
   type: MemoryDataset
   copy_mode: assign
-  metadata: {kedro-viz: {layer: intermediate}}
+  metadata: {kedro-viz: {layer: feature}}
 "rlc_constant_speed.{case}.cruise_corrected":
   type: MemoryDataset
   copy_mode: assign
-  metadata: {kedro-viz: {layer: intermediate}}
+  metadata: {kedro-viz: {layer: feature}}
 "rlc_constant_speed.{case}.cruise_trimmed":
   type: MemoryDataset
   copy_mode: assign
-  metadata: {kedro-viz: {layer: intermediate}}
+  metadata: {kedro-viz: {layer: feature}}
 "rlc_constant_speed.{case}.cruise_forces":
   type: MemoryDataset
   copy_mode: assign

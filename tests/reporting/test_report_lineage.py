@@ -61,11 +61,6 @@ def test_report_datasets_carry_layers(viz_build):
     assert not no_layer, f"datasets without a kedro-viz layer: {no_layer[:20]}"
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "layer order of other pipelines' datasets is cyclic (e.g. drives_meta 'primary' -> "
-    "drive_inventory 'intermediate'; drives_primary 'primary' -> rlc/efficiency/gear chain "
-    "intermediates 'intermediate'; models -> cycle_simulation.estimated_parameters 'model_input'), "
-    "so kedro-viz disables the layer bands of __default__; see docs/report.md"))
 def test_default_pipeline_layers_are_shown(viz_build):
     assert viz_build["layers"], "kedro-viz found a cycle in the layer order and shows no layers"
 
