@@ -24,6 +24,57 @@ KDD_STEPS = ("selection", "preprocessing", "transformation", "mining", "evaluati
 
 
 @dataclass(frozen=True)
+class SegmentFilter:
+    """Optional hint: the stage only keeps or drops *whole segments* of its input.
+
+    The sweep engine uses it so that parameter sets that keep the same segments share all the
+    downstream work (the chain below is evaluated once per distinct set of kept segments, with
+    the first of those parameter sets). Two forms:
+
+    * **masks** (``statistics`` and ``keep``): ``statistics(data, *extras)`` is computed once per
+      distinct input (it must not depend on the stage's parameters), each parameter set becomes
+      a boolean mask ``keep(statistics, params)`` over its rows (one per segment), and the output
+      is ``apply(data, kept_segment_ids, params)`` — the stage function itself is not called;
+    * **observed** (``kept_segments`` only): the stage function runs for every parameter set and
+      ``kept_segments(output)`` (e.g. ``output.samples["segment"]``) tells which segments it kept.
+
+    Contract (the sweep tests check it against the plain chain): ``apply`` equals the stage
+    function, and whatever of the output depends on ``params`` beyond the kept segments (e.g. a
+    funnel note quoting the limits) does not change what the later stages compute.
+
+    Attributes:
+        statistics: ``statistics(data, *extras) -> DataFrame`` with one row per segment, indexed
+            by the segment id (e.g. min/max speed derivative of each coast-down segment).
+        keep: ``keep(statistics, params) -> bool array`` aligned with ``statistics``' rows.
+        column: the segment-id column of a DataFrame (used by the default ``apply``).
+        apply: ``apply(data, kept_segment_ids, params) -> data``; default keeps the rows of a
+            DataFrame whose ``column`` is in ``kept_segment_ids``.
+        kept_segments: ``kept_segments(output) -> array of segment ids`` (observed form).
+    """
+
+    statistics: Callable[..., Any] | None = None
+    keep: Callable[[Any, Mapping[str, Any]], Any] | None = None
+    column: str = "segment"
+    apply: Callable[[Any, Any, Mapping[str, Any]], Any] | None = None
+    kept_segments: Callable[[Any], Any] | None = None
+
+    def __post_init__(self) -> None:
+        masks = self.statistics is not None and self.keep is not None
+        if not masks and self.kept_segments is None:
+            raise ValueError("SegmentFilter needs statistics and keep (masks) or kept_segments (observed)")
+
+    @property
+    def uses_masks(self) -> bool:
+        return self.statistics is not None and self.keep is not None
+
+    def select(self, data: Any, kept_segment_ids: Any, params: Mapping[str, Any] | None = None) -> Any:
+        """The stage's output for the segments ``kept_segment_ids`` (``params``: the stage block)."""
+        if self.apply is not None:
+            return self.apply(data, kept_segment_ids, dict(params or {}))
+        return data[data[self.column].isin(kept_segment_ids)]
+
+
+@dataclass(frozen=True)
 class Stage:
     """One KDD step of an algorithm.
 
@@ -33,6 +84,8 @@ class Stage:
         output: name of the dataset the stage writes (``coast_segments``).
         kdd_step: one of :data:`KDD_STEPS`.
         extras: names of static inputs passed after ``params`` (``("vehicle",)``).
+        segment_filter: optional :class:`SegmentFilter` hint for the sweep engine (the stage
+            only drops whole segments); ignored by the Kedro pipelines.
     """
 
     name: str
@@ -40,6 +93,7 @@ class Stage:
     output: str
     kdd_step: str
     extras: tuple[str, ...] = ()
+    segment_filter: SegmentFilter | None = None
 
     def __post_init__(self) -> None:
         if self.kdd_step not in KDD_STEPS:
