@@ -12,6 +12,7 @@ import pytest
 sys.path.insert(0, str(Path(__file__).parent))
 
 from campaign_builder import BuiltCampaign, build_campaign  # noqa: E402
+from ingestion_testlib import digest, make_project, run_pipeline  # noqa: E402,F401
 
 PROJECT = Path(__file__).resolve().parents[2]
 
@@ -19,34 +20,6 @@ PROJECT = Path(__file__).resolve().parents[2]
 @pytest.fixture(scope="session")
 def campaign(tmp_path_factory) -> BuiltCampaign:
     return build_campaign(tmp_path_factory.mktemp("campaign") / "camp")
-
-
-def make_project(tmp: Path) -> Path:
-    """A project folder with the real pyproject and conf (outputs land under ``tmp/data``)."""
-    proj = tmp / "project"
-    proj.mkdir()
-    shutil.copy(PROJECT / "pyproject.toml", proj / "pyproject.toml")
-    shutil.copytree(PROJECT / "conf", proj / "conf", ignore=shutil.ignore_patterns("local"))
-    (proj / "conf" / "local").mkdir()
-    (proj / "src").mkdir()  # the onroad package is imported from the installed project
-    return proj
-
-
-def run_pipeline(project: Path, raw_dir: Path | str, pipeline: str = "ingestion",
-                 extra_params: dict | None = None) -> dict:
-    """``kedro run --pipeline=<pipeline> --params raw_dir=<raw_dir>`` through a KedroSession."""
-    import os
-
-    os.environ["KEDRO_DISABLE_TELEMETRY"] = "true"
-    from kedro.framework.session import KedroSession
-    from kedro.framework.startup import bootstrap_project
-
-    bootstrap_project(project)
-    params = {"raw_dir": str(raw_dir), **(extra_params or {})}
-    with KedroSession.create(project_path=project, runtime_params=params) as session:
-        session.run(pipeline_names=[pipeline])
-        context = session.load_context()
-        return {"catalog": context.catalog, "params": context.params}
 
 
 @pytest.fixture(scope="session")
@@ -58,14 +31,6 @@ def ingested(campaign, tmp_path_factory):
     out["project"] = project
     out["raw_digest_before"] = before
     return out
-
-
-def digest(root: Path) -> dict[str, str]:
-    """sha256 of every file under ``root``."""
-    import hashlib
-
-    return {str(p.relative_to(root)): hashlib.sha256(p.read_bytes()).hexdigest()
-            for p in sorted(root.rglob("*")) if p.is_file()}
 
 
 @pytest.fixture(scope="session")

@@ -188,6 +188,6 @@ def test_report_contract_columns(ingested):
 
 
 def test_raw_files_are_never_modified(campaign, ingested):
-    from conftest import digest
+    from ingestion_testlib import digest
 
     assert digest(campaign.root) == ingested["raw_digest_before"]

@@ -10,7 +10,7 @@ import pytest
 import yaml
 
 from campaign_builder import VEHICLE
-from conftest import make_project, run_pipeline
+from ingestion_testlib import make_project, run_pipeline
 from onroad.schema import PRIMARY_COLUMNS
 
 RATIO = 9.5

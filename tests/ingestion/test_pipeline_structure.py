@@ -72,7 +72,7 @@ def test_kedro_viz_build_shows_the_ingestion_dag(tmp_path):
     import subprocess
     import sys
 
-    from conftest import make_project
+    from ingestion_testlib import make_project
 
     project = make_project(tmp_path)
     kedro = Path(sys.executable).with_name("kedro")

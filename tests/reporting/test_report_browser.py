@@ -102,7 +102,7 @@ def test_default_run_writes_report_that_renders(sample_campaign, capsys):
     """``kedro run`` (default pipeline) on the sample campaign: the report exists, every section
     the default pipeline produces is present and renders, the terminal summary names it."""
     require_chromium()
-    from conftest import run_kedro
+    from project_runs import run_kedro
 
     from onroad.reporting.summary import report_file
 

@@ -13,26 +13,12 @@ if str(HERE) not in sys.path:
 
 import toy_chain  # noqa: E402
 
-from onroad.sweeps.grid import parse_spec  # noqa: E402
+from sweeps_testlib import make_spec  # noqa: E402,F401
 
 
 @pytest.fixture(scope="session")
 def primary():
     return toy_chain.simulate_primary()
-
-
-def make_spec(chain=toy_chain.CHAIN, **overrides):
-    raw = {
-        "algorithm": "toy_coastdown",
-        "base_case": "low",
-        "chain": "toy_chain:CHAIN",
-        "factors": toy_chain.FACTORS,
-        "loss_params": {"reference": "low"},
-        "executor": {"kind": "processes", "workers": 1},
-        "max_task_configs": 40,
-    }
-    raw.update(overrides)
-    return parse_spec("toy", raw, chain)
 
 
 @pytest.fixture

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pandas as pd
 import toy_chain
-from conftest import make_spec
+from sweeps_testlib import make_spec
 
 from onroad.sweeps.run import run_sweep
 from onroad.sweeps.store import ResultStore

@@ -6,7 +6,7 @@ import numpy as np
 import pandas as pd
 import pytest
 import toy_chain
-from conftest import make_spec
+from sweeps_testlib import make_spec
 
 from onroad.stages import Chain, Stage
 from onroad.sweeps.grid import effective_params, expand_codes

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import toy_chain
-from conftest import make_spec
+from sweeps_testlib import make_spec
 
 from onroad.project_config import project_parameters
 from onroad.stages import Chain, Stage

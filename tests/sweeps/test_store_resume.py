@@ -13,7 +13,7 @@ import numpy as np
 import pandas as pd
 import pytest
 import toy_chain
-from conftest import HERE, make_spec
+from sweeps_testlib import HERE, make_spec
 
 from onroad.sweeps.run import run_sweep
 from onroad.sweeps.store import ResultStore
@@ -63,7 +63,7 @@ KILLABLE = textwrap.dedent(
     import sys
     sys.path.insert(0, {here!r})
     import toy_chain
-    from conftest import make_spec
+    from sweeps_testlib import make_spec
     from onroad.sweeps.run import run_sweep
     from onroad.sweeps.store import ResultStore
     if __name__ == "__main__":  # spawned workers re-import this file
