@@ -43,6 +43,9 @@ efficiency_map:
     torque_range_nm: null        # [min, max] N m (negative for regen), or null
     min_samples_per_cell: 5      # a node needs this many samples within one step (and inside their range)
     node_estimate: plane         # plane (least-squares plane at the node) | mean
+    plane_min_spread_steps: 0.15 # grid steps; the plane takes a slope only along directions in
+                                 # which the node's samples spread (weighted std) at least this
+                                 # much (one trajectory = a line: no slope across it); 0 = plain plane
   _compare: &compare
     max_distance_norm: null      # normalised plane; null = 0.75 x lab grid nearest-neighbour distance
     min_samples: 10              # samples assigned to a lab point to compare it

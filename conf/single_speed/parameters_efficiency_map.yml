@@ -41,6 +41,7 @@ efficiency_map:
     torque_range_nm: null
     min_samples_per_cell: 5
     node_estimate: plane
+    plane_min_spread_steps: 0.15
   _compare:
     max_distance_norm: null
     min_samples: 10
@@ -96,6 +97,7 @@ efficiency_map:
       torque_range_nm: null
       min_samples_per_cell: 5
       node_estimate: plane
+      plane_min_spread_steps: 0.15
     compare_with_reference:
       max_distance_norm: null
       min_samples: 10
@@ -151,6 +153,7 @@ efficiency_map:
       torque_range_nm: null
       min_samples_per_cell: 5
       node_estimate: plane
+      plane_min_spread_steps: 0.15
     compare_with_reference:
       max_distance_norm: null
       min_samples: 10

@@ -15,7 +15,8 @@ from onroad.pipelines.efficiency_map.evaluation import (
     coverage_map,
 )
 from onroad.pipelines.efficiency_map.nodes import CHAIN, compute_efficiency, sweep_loss
-from onroad.pipelines.efficiency_map.state import MAP_COLUMNS, MapState
+from onroad.pipelines.efficiency_map.grid import build_high_fidelity_grid
+from onroad.pipelines.efficiency_map.state import MAP_COLUMNS, EfficiencyMapError, MapState
 
 CASES = ["gear1_motoring", "gear2_motoring", "gear1_regen", "gear2_regen"]
 
@@ -136,3 +137,62 @@ def test_coverage_map_lists_the_missing_operating_points(models, synthetic_prima
     _, under2 = coverage_map(holed, primary, params, vehicle)
     in_hole = under2.motor_speed_rpm.between(4000, 5000) & under2.motor_torque_nm.between(100, 140)
     assert in_hole.sum() >= 2 and len(under2) > len(under)
+
+
+_LEVELS_NM = np.array([-12.3, -24.4, -35.6, -47.8])
+
+
+def _regen_truth(speed_rpm: np.ndarray, torque_nm: np.ndarray) -> np.ndarray:
+    return 0.92 - 3.0 / np.abs(torque_nm) + 2e-6 * speed_rpm
+
+
+def _regen_lines(seed: int = 11) -> pd.DataFrame:
+    """Regen decelerations at constant torque (how regen data reaches the plane: lines of
+    constant torque, 0.3 N m jitter), over an efficiency that is steep in torque."""
+    rng = np.random.default_rng(seed)
+    rows = []
+    for torque in _LEVELS_NM:
+        for _ in range(3):  # three decelerations per level
+            speed = np.linspace(6000.0, 1000.0, 200) + rng.normal(0, 20, 200)
+            t = torque + rng.normal(0, 0.3, speed.size)
+            rows.append(pd.DataFrame({"motor_speed_rpm": speed, "motor_torque_nm": t}))
+    s = pd.concat(rows, ignore_index=True)
+    eta = _regen_truth(s["motor_speed_rpm"].to_numpy(), s["motor_torque_nm"].to_numpy())
+    s["efficiency"] = eta + rng.normal(0, 0.02, len(s))
+    s["efficiency_smoothed"] = eta + rng.normal(0, 0.005, len(s))
+    return s
+
+
+def _single_line_errors(grid: pd.DataFrame, step_nm: float) -> np.ndarray:
+    """|node - its line's truth at the node's speed| (percentage points) of the nodes whose
+    one-step support reaches a single torque level (4 sigma of jitter included)."""
+    torque = grid.motor_torque_nm.to_numpy()
+    dist = np.abs(torque[:, None] - _LEVELS_NM)
+    single = (dist < step_nm + 1.2).sum(axis=1) == 1
+    level = _LEVELS_NM[dist.argmin(axis=1)]
+    expected = _regen_truth(grid.motor_speed_rpm.to_numpy(), level)
+    return 100 * np.abs(grid.efficiency.to_numpy() - expected)[single]
+
+
+def test_grid_nodes_next_to_one_trajectory_take_its_value(em_params):
+    """A node supported by samples of one torque level only gets that level's value at the
+    node's speed (no slope across the line fitted to the jitter), so the map stays within the
+    data; with ``plane_min_spread_steps: 0`` (plain plane) such nodes extrapolate."""
+    state = MapState(1, "regen", _regen_lines())
+    params = em_params["gear1_regen"]["build_high_fidelity_grid"]
+    assert params["plane_min_spread_steps"] > 0
+    err = _single_line_errors(build_high_fidelity_grid(state, params).grid,
+                              params["torque_step_nm"])
+    assert err.size > 50 and err.max() < 1.0, err.max()
+    plain = build_high_fidelity_grid(state, {**params, "plane_min_spread_steps": 0.0}).grid
+    assert _single_line_errors(plain, params["torque_step_nm"]).max() > 3.0
+
+
+def test_grid_spread_parameter_is_checked(em_params):
+    state = MapState(1, "regen", _regen_lines())
+    params = {**em_params["gear1_regen"]["build_high_fidelity_grid"]}
+    with pytest.raises(EfficiencyMapError, match="plane_min_spread_steps"):
+        build_high_fidelity_grid(state, {**params, "plane_min_spread_steps": -1})
+    params.pop("plane_min_spread_steps")
+    with pytest.raises(EfficiencyMapError, match="plane_min_spread_steps"):
+        build_high_fidelity_grid(state, params)

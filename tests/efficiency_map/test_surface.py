@@ -98,3 +98,34 @@ def test_cell_plane_estimate_is_exact_on_a_plane_off_centre():
 def test_bad_specs(spec, match):
     with pytest.raises(SurfaceSpecError, match=match):
         normalise_surface_spec(spec)
+
+
+def test_cell_plane_with_min_spread_is_still_exact_on_a_plane():
+    rng = np.random.default_rng(4)
+    n = 600
+    group = rng.integers(0, 3, n)
+    dx, dy = rng.uniform(-0.2, 0.8, n), rng.uniform(-0.9, 0.1, n)  # std ~0.29 in both axes
+    z = 0.8 + 0.1 * dx - 0.05 * dy + 0.02 * group
+    est, _, _ = cell_estimates(group, dx, dy, z, 3, min_spread=0.15)
+    np.testing.assert_allclose(est, 0.8 + 0.02 * np.arange(3), atol=1e-10)
+
+
+def test_cell_plane_does_not_extrapolate_across_one_trajectory():
+    """Samples of one trajectory (a line in the plane, here at dy ~ 0.5 with 0.01 jitter): the
+    slope across the line is fitted to noise. With ``min_spread`` the estimate is the line's
+    value at the node's projection (its slope *along* the line is still used); without, the
+    plane extrapolates the noise-slope to the node."""
+    rng = np.random.default_rng(7)
+    n = 40
+    dx = np.linspace(0.1, 0.9, n)  # the node (0, 0) lies off both ends of the line
+    dy = 0.5 + rng.normal(0, 0.01, n)
+    z = 0.7 + 0.2 * dx + rng.normal(0, 0.01, n)  # no dependence on dy at all
+    group = np.zeros(n, dtype=int)
+    est, _, _ = cell_estimates(group, dx, dy, z, 1, min_spread=0.15)
+    assert est[0] == pytest.approx(0.7, abs=0.01)  # along-line slope kept, none across
+    plain, _, _ = cell_estimates(group, dx, dy, z, 1)
+    assert abs(plain[0] - 0.7) > 0.03  # the ordinary plane extrapolates a noise slope
+    mean, _, _ = cell_estimates(group, dx, dy, z, 1, method="mean")
+    assert mean[0] == pytest.approx(0.8, abs=0.01)  # the plain mean ignores the slope
+    with pytest.raises(SurfaceSpecError, match="min_spread"):
+        cell_estimates(group, dx, dy, z, 1, min_spread=-0.1)

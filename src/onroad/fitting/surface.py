@@ -25,8 +25,10 @@ in ``conf/`` and in sweep grids::
 
 Also :func:`cell_estimates`, the per-group (grid cell, lab point) aggregate used to place
 scattered values on grid nodes: a least-squares plane through the group's samples evaluated at
-the node (removes the bias of a plain mean when the samples' centroid is off the node), falling
-back to the mean when the group is too small or degenerate.
+the node (removes the bias of a plain mean when the samples' centroid is off the node), with a
+slope only along directions in which the samples spread by at least ``min_spread`` (samples of
+one trajectory lie on a line: no slope across it), falling back to the mean when the group is
+too small.
 
 Plain numerics; nothing here knows about Kedro.
 """
@@ -261,6 +263,7 @@ def cell_estimates(
     method: str = "plane",
     min_plane_samples: int = 6,
     weights: np.ndarray | None = None,
+    min_spread: float = 0.0,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Per-group estimate of z at the group's node, sample count and standard deviation of z.
 
@@ -269,11 +272,19 @@ def cell_estimates(
         dx, dy: sample position minus its group's node, in any consistent units (scale each
             axis to order 1 for a well-conditioned fit, e.g. by the cell size).
         z: value per sample.
-        method: ``"plane"`` (least-squares plane ``z = a + b dx + c dy``, estimate ``a``; the
-            mean where fewer than ``min_plane_samples`` samples or a singular design) or
-            ``"mean"``.
+        method: ``"plane"`` (weighted least-squares plane ``z = a + b dx + c dy``, estimate
+            ``a``; the mean where fewer than ``min_plane_samples`` samples) or ``"mean"``.
         weights: optional non-negative weight per sample (weighted mean / weighted least
             squares / weighted std); a sample may appear in several groups with its weights.
+        min_spread: smallest weighted standard deviation of the samples' positions (units of
+            ``dx``/``dy``) along a principal direction for the plane to take a gradient along
+            it. The plane is fitted in centred form, ``a = mean(z) - grad . centroid``; the
+            gradient is restricted to the principal directions of the samples' positions whose
+            spread is at least ``min_spread`` (a truncated-eigenvalue least squares). Samples
+            of one trajectory lie on a line: their plane is determined along it, but the slope
+            across it is fitted to noise and extrapolated to the node; with ``min_spread`` > 0
+            that slope is zero (the estimate is the line's value at the node's projection).
+            ``0`` keeps every direction that is not numerically singular (the ordinary plane).
 
     Returns:
         ``(estimate, n_samples, std)`` arrays of length ``n_groups`` (NaN where empty; std is
@@ -282,6 +293,8 @@ def cell_estimates(
     """
     if method not in ("plane", "mean"):
         raise SurfaceSpecError(f"cell estimate method {method!r} unknown; use 'plane' or 'mean'")
+    if not float(min_spread) >= 0:
+        raise SurfaceSpecError(f"cell estimate min_spread must be >= 0, got {min_spread!r}")
     wt = np.ones(len(group)) if weights is None else np.asarray(weights, dtype=float)
     keep = (group >= 0) & (wt > 0)
     g, dx, dy, z, wt = group[keep], dx[keep], dy[keep], z[keep], wt[keep]
@@ -296,32 +309,34 @@ def cell_estimates(
         var = np.maximum(s(z * z) / sw - mean**2, 0.0)
     std = np.sqrt(var)
     estimate = mean.copy()
-    if method == "plane":
-        sx, sy, sxx, syy, sxy = s(dx), s(dy), s(dx * dx), s(dy * dy), s(dx * dy)
-        sz, sxz, syz = s(z), s(dx * z), s(dy * z)
-        a = np.stack(
-            [
-                np.stack([sw, sx, sy], -1),
-                np.stack([sx, sxx, sxy], -1),
-                np.stack([sy, sxy, syy], -1),
-            ],
-            -2,
+    idx = np.flatnonzero((n >= min_plane_samples) & (sw > 0))
+    if method == "plane" and idx.size:
+        sw_i = sw[idx]
+        cx, cy = s(dx)[idx] / sw_i, s(dy)[idx] / sw_i
+        # weighted covariance of the positions and their covariance with z (centred form)
+        vxx = s(dx * dx)[idx] / sw_i - cx * cx
+        vyy = s(dy * dy)[idx] / sw_i - cy * cy
+        vxy = s(dx * dy)[idx] / sw_i - cx * cy
+        cov_z = np.stack(
+            [s(dx * z)[idx] / sw_i - cx * mean[idx], s(dy * z)[idx] / sw_i - cy * mean[idx]], -1
         )
-        b = np.stack([sz, sxz, syz], -1)
-        ok = n >= min_plane_samples
-        if ok.any():
-            cond = np.linalg.cond(a[ok])
-            idx = np.flatnonzero(ok)[np.isfinite(cond) & (cond < 1e8)]
-            if idx.size:
-                coef = np.linalg.solve(a[idx], b[idx][..., None])[..., 0]
-                # a plane through a thin strip of samples can extrapolate far to the node:
-                # keep the estimate within the group's value range widened by half its width
-                zmin = np.full(n_groups, np.inf)
-                zmax = np.full(n_groups, -np.inf)
-                np.minimum.at(zmin, g, z)
-                np.maximum.at(zmax, g, z)
-                half = 0.5 * (zmax[idx] - zmin[idx])
-                estimate[idx] = np.clip(coef[:, 0], zmin[idx] - half, zmax[idx] + half)
+        lam, vec = np.linalg.eigh(
+            np.stack([np.stack([vxx, vxy], -1), np.stack([vxy, vyy], -1)], -2)
+        )
+        floor = np.maximum(float(min_spread) ** 2, 1e-8 * np.abs(lam[:, -1:]))
+        use = lam > floor
+        proj = np.einsum("nki,nk->ni", vec, cov_z)
+        coef = np.where(use, proj / np.where(use, lam, 1.0), 0.0)
+        grad = np.einsum("nki,ni->nk", vec, coef)
+        plane = mean[idx] - grad[:, 0] * cx - grad[:, 1] * cy
+        # a plane can still extrapolate across a group to the node: keep the estimate within
+        # the group's value range widened by half its width
+        zmin = np.full(n_groups, np.inf)
+        zmax = np.full(n_groups, -np.inf)
+        np.minimum.at(zmin, g, z)
+        np.maximum.at(zmax, g, z)
+        half = 0.5 * (zmax[idx] - zmin[idx])
+        estimate[idx] = np.clip(plane, zmin[idx] - half, zmax[idx] + half)
     estimate[n == 0] = np.nan
     std[n == 0] = np.nan
     return estimate, n.astype(np.int64), std

@@ -53,7 +53,13 @@ def build_high_fidelity_grid(state: MapState, params: dict[str, Any]) -> MapStat
     of the four grid cells around it (within one step in each axis), weighted with the bilinear
     tent ``(1 - |dx|)(1 - |dy|)``: ``node_estimate: plane`` fits a weighted least-squares plane
     through their smoothed efficiencies and takes its value at the node (unbiased on a locally
-    linear surface whatever the samples' centroid); ``mean`` the weighted mean. A node is
+    linear surface whatever the samples' centroid); ``mean`` the weighted mean. The plane takes
+    a slope only along principal directions in which the samples spread by at least
+    ``plane_min_spread_steps`` (weighted standard deviation, in grid steps): driving data
+    reaches a node as one or a few trajectories (e.g. a deceleration at constant regen torque),
+    i.e. samples on a line, whose slope *across* the line is noise; extrapolated to a node off
+    the line it gave errors of 10 percentage points where the efficiency is steep (low torque).
+    Across such a line the estimate is the line's value at the node's projection. A node is
     *covered* when at least ``min_samples_per_cell`` samples lie within one step and the node
     lies inside their range widened by half a step in each axis (no extrapolation beyond the
     data). ``n_samples``: samples within one step; ``std``: tent-weighted spread of the
@@ -61,7 +67,8 @@ def build_high_fidelity_grid(state: MapState, params: dict[str, Any]) -> MapStat
     """
     if state.skipped:
         return state.evolve("build_high_fidelity_grid", grid=empty_map_table())
-    _require(params, ("speed_step_rpm", "torque_step_nm", "min_samples_per_cell"))
+    _require(params, ("speed_step_rpm", "torque_step_nm", "min_samples_per_cell",
+                      "plane_min_spread_steps"))
     s = state.samples
     speed = s["motor_speed_rpm"].to_numpy(dtype=float)
     torque = s["motor_torque_nm"].to_numpy(dtype=float)
@@ -83,8 +90,15 @@ def build_high_fidelity_grid(state: MapState, params: dict[str, Any]) -> MapStat
     group, dx, dy, w = (np.concatenate(v) for v in (groups, dxs, dys, ws))
     n_cells = sa.size * ta.size
     eta_s = np.tile(s["efficiency_smoothed"].to_numpy(dtype=float), 4)
+    min_spread = float(params["plane_min_spread_steps"])
+    if not min_spread >= 0:
+        raise EfficiencyMapError(
+            "efficiency_map.build_high_fidelity_grid.plane_min_spread_steps must be >= 0 "
+            f"(grid steps), got {params['plane_min_spread_steps']!r}"
+        )
     est, n, _ = cell_estimates(group, dx, dy, eta_s, n_cells,
-                               method=params.get("node_estimate", "plane"), weights=w)
+                               method=params.get("node_estimate", "plane"), weights=w,
+                               min_spread=min_spread)
     _, _, spread = cell_estimates(group, dx, dy, np.tile(s["efficiency"].to_numpy(dtype=float), 4),
                                   n_cells, method="mean", weights=w)
     # the node must lie inside the samples' range (+- half a step) in both axes
