@@ -1,12 +1,11 @@
 """Acceptance on the sample campaign: the coast-down sweep finds configurations that recover the
 campaign's true road load (data/01_raw/sample_truth), and the engine equals the plain chain.
 
-Runs only when the ingestion pipeline has written ``drives_primary`` (``data/03_primary``).
+Uses the session fixture ``sample_primary`` (tests/conftest.py: the sample campaign ingested by
+``kedro run --pipeline=ingestion``).
 """
 
 from __future__ import annotations
-
-import os
 
 import numpy as np
 import pytest
@@ -19,27 +18,17 @@ from onroad.sweeps.grid import effective_params, expand_codes, parse_spec
 from onroad.sweeps.run import run_sweep
 from onroad.sweeps.store import ResultStore
 
-PRIMARY = PROJECT_ROOT / "data" / "03_primary" / "drives_primary.parquet"
 TRUTH = PROJECT_ROOT / "data" / "01_raw" / "sample_truth"
-pytestmark = [
-    pytest.mark.slow,
-    pytest.mark.skipif(not (PRIMARY.exists() and TRUTH.exists()), reason="sample campaign not ingested yet"),
-]
+pytestmark = pytest.mark.slow
 TRUTH_RMSE_N = 8.0
 """The best configuration's road load must be this close (RMSE in N over 15-160 km/h) to the
 campaign's true road load of the low suspension level."""
 
 
 @pytest.fixture(scope="module")
-def inputs():
-    os.environ.setdefault("KEDRO_DISABLE_TELEMETRY", "true")
-    from kedro.framework.session import KedroSession
-    from kedro.framework.startup import bootstrap_project
-
-    bootstrap_project(PROJECT_ROOT)
-    with KedroSession.create(project_path=PROJECT_ROOT) as session:
-        catalog = session.load_context().catalog
-        return {name: catalog.load(name) for name in ("drives_primary", "vehicle", "campaign_reference")}
+def inputs(sample_primary):
+    primary, vehicle, reference, _ = sample_primary
+    return {"drives_primary": primary, "vehicle": vehicle, "campaign_reference": reference}
 
 
 def test_coastdown_sweep_block_recovers_the_true_road_load(inputs, tmp_path):
