@@ -73,3 +73,18 @@ def sample_primary(ingested_catalog: Any, sample_truth: Any) -> tuple:
         cat.load("campaign_reference"),
         sample_truth,
     )
+
+
+@pytest.fixture(autouse=True)
+def _project_config_is_this_projects() -> None:
+    """Tests that run a temporary project (another conf folder, an env, runtime params) leave
+    its config loader recorded in :mod:`onroad.project_config`; drop it before each test so that
+    pipelines built afterwards read this project's own base + local conf."""
+    from onroad import project_config
+
+    loader = project_config._loader_holder.get("loader")
+    if loader is None:
+        return
+    ours = Path(str(loader.conf_source)).resolve() == (PROJECT_ROOT / "conf").resolve()
+    if not ours or getattr(loader, "env", None) not in (None, "local") or loader.runtime_params:
+        project_config.forget_config_loader()

@@ -13,11 +13,10 @@ from __future__ import annotations
 from pathlib import Path, PurePosixPath
 from typing import Any
 
-from kedro.io import AbstractDataset, DatasetError
-from kedro_datasets._typing import TablePreview
+from kedro.io import DatasetError
 
-from onroad.datasets.errors import CampaignError
 from onroad.datasets.lazy import LazyFiles
+from onroad.datasets.raw_folder import RawFolderDataset
 from onroad.schema import CAN_SIGNALS, IMU_SIGNALS
 
 DEFAULT_SUFFIXES: tuple[str, ...] = (".blf", ".asc", ".log", ".trc", ".mf4")
@@ -79,7 +78,7 @@ def list_recordings(folder: Path, suffixes: tuple[str, ...]
     return found, ignored, dups
 
 
-class CanCampaignDataset(AbstractDataset[None, LazyFiles]):
+class CanCampaignDataset(RawFolderDataset):
     """Read-only dataset over a campaign's ``can/`` folder.
 
     Args:
@@ -92,6 +91,9 @@ class CanCampaignDataset(AbstractDataset[None, LazyFiles]):
     ``{"dbc_files": [...], "signal_map": path or None}`` and ``load(drive)`` returning the
     CAN layer's ``DecodedRecording``.
     """
+
+    CONTENT = "raw recordings"
+    PREVIEW_COLUMN = "recording"
 
     def __init__(self, path: str, suffixes: list[str] | None = None,
                  wanted: list[str] | None = None, metadata: dict[str, Any] | None = None) -> None:
@@ -115,20 +117,5 @@ class CanCampaignDataset(AbstractDataset[None, LazyFiles]):
             extras={"dbc_files": dbc_files, "signal_map": signal_map, "duplicates": dups},
         )
 
-    def save(self, data: None) -> None:
-        raise CampaignError(f"{self._path} holds raw recordings and is never written")
-
-    def _exists(self) -> bool:
-        return Path(self._path).is_dir()
-
     def _describe(self) -> dict[str, Any]:
         return {"path": str(self._path), "suffixes": self._suffixes}
-
-    def preview(self) -> TablePreview:
-        """The recordings found (kedro-viz)."""
-        files = self.load()
-        return TablePreview({
-            "columns": ["drive", "recording"],
-            "index": list(range(len(files))),
-            "data": [[d, Path(files.paths[d]).name] for d in files],
-        })

@@ -13,12 +13,11 @@ from typing import Any
 
 import pandas as pd
 import yaml
-from kedro.io import AbstractDataset
-from kedro_datasets._typing import TablePreview
 
 from onroad.config.columns import ColumnsSpec, parse_columns
 from onroad.datasets.errors import CampaignError, DecodedTableError
 from onroad.datasets.lazy import LazyFiles
+from onroad.datasets.raw_folder import RawFolderDataset
 
 TABLE_SUFFIXES = (".csv", ".parquet")
 COLUMNS_FILE = "columns.yml"
@@ -52,7 +51,7 @@ class _TableLoader:
             ) from None
 
 
-class DecodedTablesDataset(AbstractDataset[None, LazyFiles]):
+class DecodedTablesDataset(RawFolderDataset):
     """Read-only dataset over a campaign's ``decoded/`` folder.
 
     Args:
@@ -63,6 +62,9 @@ class DecodedTablesDataset(AbstractDataset[None, LazyFiles]):
     :class:`ColumnsSpec`, defaults when ``columns.yml`` is absent) and ``extras["columns_file"]``;
     ``load(drive)`` returns the parsed table with its own column names.
     """
+
+    CONTENT = "raw tables"
+    PREVIEW_COLUMN = "table"
 
     def __init__(self, path: str, metadata: dict[str, Any] | None = None) -> None:
         self._path = PurePosixPath(path)
@@ -97,17 +99,3 @@ class DecodedTablesDataset(AbstractDataset[None, LazyFiles]):
         return LazyFiles(str(folder), paths, _TableLoader(spec), ignored,
                          {"spec": spec, "columns_file": str(cols_file) if raw is not None else None,
                           "duplicates": dups})
-
-    def save(self, data: None) -> None:
-        raise CampaignError(f"{self._path} holds raw tables and is never written")
-
-    def _exists(self) -> bool:
-        return Path(self._path).is_dir()
-
-    def _describe(self) -> dict[str, Any]:
-        return {"path": str(self._path)}
-
-    def preview(self) -> TablePreview:
-        files = self.load()
-        return TablePreview({"columns": ["drive", "table"], "index": list(range(len(files))),
-                             "data": [[d, Path(files.paths[d]).name] for d in files]})

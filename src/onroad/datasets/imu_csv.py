@@ -9,11 +9,10 @@ from pathlib import Path, PurePosixPath
 from typing import Any
 
 import pandas as pd
-from kedro.io import AbstractDataset
-from kedro_datasets._typing import TablePreview
 
-from onroad.datasets.errors import CampaignError, ImuFormatError
+from onroad.datasets.errors import ImuFormatError
 from onroad.datasets.lazy import LazyFiles
+from onroad.datasets.raw_folder import RawFolderDataset
 
 
 class _CsvLoader:
@@ -31,7 +30,7 @@ class _CsvLoader:
             ) from None
 
 
-class ImuFolderDataset(AbstractDataset[None, LazyFiles]):
+class ImuFolderDataset(RawFolderDataset):
     """Read-only dataset over a campaign's ``imu/`` folder (absent folder = no IMU drives).
 
     Args:
@@ -39,6 +38,9 @@ class ImuFolderDataset(AbstractDataset[None, LazyFiles]):
         load_args: ``sep``, ``decimal``, ``encoding`` of the CSV files (contract: ``,`` ``.``).
         metadata: kedro-viz metadata.
     """
+
+    CONTENT = "raw IMU exports"
+    PREVIEW_COLUMN = "export"
 
     def __init__(self, path: str, load_args: dict[str, Any] | None = None,
                  metadata: dict[str, Any] | None = None) -> None:
@@ -60,17 +62,3 @@ class ImuFolderDataset(AbstractDataset[None, LazyFiles]):
                 else:
                     ignored[p.name] = "not a .csv export"
         return LazyFiles(str(folder), paths, self._loader, ignored)
-
-    def save(self, data: None) -> None:
-        raise CampaignError(f"{self._path} holds raw IMU exports and is never written")
-
-    def _exists(self) -> bool:
-        return Path(self._path).is_dir()
-
-    def _describe(self) -> dict[str, Any]:
-        return {"path": str(self._path)}
-
-    def preview(self) -> TablePreview:
-        files = self.load()
-        return TablePreview({"columns": ["drive", "export"], "index": list(range(len(files))),
-                             "data": [[d, Path(files.paths[d]).name] for d in files]})

@@ -152,7 +152,6 @@ class DriveSimulator:
         integ = 0.0
         v_ref = 0.0
         shift_t0 = -1.0
-        shift_from = gear
         shift_to = gear
         last_shift = -1e9
         k = 0
@@ -286,7 +285,7 @@ class DriveSimulator:
                         if v_kmh <= lim:
                             target = 1
                     if target != gear:
-                        shift_t0, shift_from, shift_to = t, gear, target
+                        shift_t0, shift_to = t, target
                         self.shift_events.append(dict(
                             t_s=t, kind="up" if target > gear else "down", from_gear=gear,
                             to_gear=target, vehicle_speed_kmh=v_kmh, motor_torque_nm=t_req,

@@ -110,7 +110,7 @@ def boundary_metrics(
     ev = model.get("events")
     ev = ev if ev is not None else pd.DataFrame(columns=[*EVENT_COLUMNS, "outlier"])
     used = ev[ev["excluded_reason"] == ""]
-    up, down = used[used["direction"] == "up"], used[used["direction"] == "down"]
+    up = used[used["direction"] == "up"]
     row: dict[str, Any] = {
         "drive_mode": mode, "status": model["status"], "holds_gear": model.get("holds_gear"),
         "n_upshift_events": int((ev["direction"] == "up").sum()),
