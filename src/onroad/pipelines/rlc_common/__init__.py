@@ -1,0 +1,6 @@
+"""Shared parts of the two road-load pipelines (``rlc_coastdown``, ``rlc_constant_speed``):
+:mod:`.data` (RlcData, errors, selection masks, smoothing, trimming) and :mod:`.models`
+(points, fit, contract model, comparison, funnel, bootstrap)."""
+
+from onroad.pipelines.rlc_common.data import *  # noqa: F403
+from onroad.pipelines.rlc_common.models import *  # noqa: F403
