@@ -147,6 +147,19 @@ def unavailable(section_id: str, title: str, reason: str, intro: str = "") -> Se
     return Section(id=section_id, title=title, intro=intro, unavailable=reason)
 
 
+def unavailable_without_parts(
+    parts: Sequence[Any], section_id: str, title: str, intro: str,
+    none_declared: str, none_produced: str,
+) -> Section | None:
+    """The ``not available`` section when no case is declared (``none_declared``) or no case
+    produced a result (``none_produced``); ``None`` when there is something to show."""
+    if not parts:
+        return unavailable(section_id, title, none_declared, intro)
+    if all(p.unavailable for p in parts):
+        return unavailable(section_id, title, none_produced, intro)
+    return None
+
+
 # --- blocks -------------------------------------------------------------------------------
 
 

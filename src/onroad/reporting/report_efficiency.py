@@ -29,7 +29,7 @@ from onroad.reporting.report import (
     is_missing,
     note_block,
     table_block,
-    unavailable,
+    unavailable_without_parts,
 )
 
 TITLE = "Efficiency maps"
@@ -105,11 +105,14 @@ def efficiency_section(comparison: pd.DataFrame | None, parts: Sequence[Part]) -
     """The efficiency-map section from the per-case parts (one per case declared in conf) and
     the combined comparison."""
     parts = list(parts)
-    if not parts:
-        return unavailable("efficiency_map", TITLE, "no efficiency-map case is declared in "
-                           "conf/base/parameters_efficiency_map.yml", INTRO)
-    if all(p.unavailable for p in parts):
-        return unavailable("efficiency_map", TITLE, "no case produced a map", INTRO)
+    missing = unavailable_without_parts(
+        parts, "efficiency_map", TITLE, INTRO,
+        "no efficiency-map case is declared in "
+                           "conf/base/parameters_efficiency_map.yml",
+        "no case produced a map",
+    )
+    if missing is not None:
+        return missing
     sec = Section(id="efficiency_map", title=TITLE, intro=INTRO)
     if not is_missing(comparison):
         tab = comparison.copy()

@@ -29,6 +29,7 @@ from onroad.reporting.report import (
     is_missing,
     table_block,
     unavailable,
+    unavailable_without_parts,
 )
 
 TITLE = "Gear strategy"
@@ -114,11 +115,14 @@ def gear_section(vehicle: Mapping[str, Any] | None, comparison: pd.DataFrame | N
         return unavailable("gear_strategy", TITLE, "single-speed vehicle (vehicle.yml lists one "
                            "gear ratio): there is no shift strategy", INTRO)
     parts = list(parts)
-    if not parts:
-        return unavailable("gear_strategy", TITLE, "no drive mode is declared in "
-                           "conf/base/parameters_gear_strategy.yml", INTRO)
-    if all(p.unavailable for p in parts):
-        return unavailable("gear_strategy", TITLE, "no drive mode produced a result", INTRO)
+    missing = unavailable_without_parts(
+        parts, "gear_strategy", TITLE, INTRO,
+        "no drive mode is declared in "
+                           "conf/base/parameters_gear_strategy.yml",
+        "no drive mode produced a result",
+    )
+    if missing is not None:
+        return missing
     sec = Section(id="gear_strategy", title=TITLE, intro=INTRO)
     if not is_missing(comparison):
         keep = [c for c in ("drive_mode", "status", "holds_gear", "n_upshift_events",

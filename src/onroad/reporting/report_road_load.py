@@ -24,7 +24,7 @@ from onroad.reporting.report import (
     gather_rows,
     is_missing,
     table_block,
-    unavailable,
+    unavailable_without_parts,
 )
 from onroad.reporting.road_load_figures import force_figure, models_figure
 
@@ -113,12 +113,14 @@ def best_reference(comparison: pd.DataFrame) -> pd.DataFrame:
 def road_load_section(campaign_reference: Mapping[str, Any] | None, parts: Sequence[Part]) -> Section:
     """The road-load section from the per-case parts (one per namespace declared in conf)."""
     parts = list(parts)
-    if not parts:
-        return unavailable("road_load", TITLE, "no road-load case is declared in "
-                           "conf/base/parameters_rlc_coastdown.yml or parameters_rlc_constant_speed.yml",
-                           INTRO)
-    if all(p.unavailable for p in parts):
-        return unavailable("road_load", TITLE, "no case produced a road-load model", INTRO)
+    missing = unavailable_without_parts(
+        parts, "road_load", TITLE, INTRO,
+        "no road-load case is declared in conf/base/parameters_rlc_coastdown.yml or "
+        "parameters_rlc_constant_speed.yml",
+        "no case produced a road-load model",
+    )
+    if missing is not None:
+        return missing
     sec = Section(id="road_load", title=TITLE, intro=INTRO)
     coeffs = gather_rows(parts, "coefficients")
     refs = ((campaign_reference or {}).get("road_load") or {})

@@ -24,7 +24,7 @@ from onroad.reporting.report import (
     is_missing,
     table_block,
     text_block,
-    unavailable,
+    unavailable_without_parts,
 )
 from onroad.reporting.sweep_figures import anova_figure, boxplot_figure
 
@@ -79,13 +79,14 @@ def sweeps_section(parts: Sequence[Part]) -> Section:
     """The sweeps section: every declared sweep (one part each), results or a 'no results
     yet' note."""
     parts = list(parts)
-    if not parts:
-        return unavailable("sweeps", TITLE, "no sweep is declared in conf/base/parameters_sweeps.yml",
-                           INTRO)
-    if all(p.unavailable for p in parts):
-        return unavailable("sweeps", TITLE, "no sweep has results yet; sweeps are not part of the "
-                           "default run (run: kedro run --pipeline=sweeps, or one with "
-                           + RUN_HINT.format(name="<name>") + ")", INTRO)
+    missing = unavailable_without_parts(
+        parts, "sweeps", TITLE, INTRO,
+        "no sweep is declared in conf/base/parameters_sweeps.yml",
+        "no sweep has results yet; sweeps are not part of the default run (run: kedro run "
+        "--pipeline=sweeps, or one with " + RUN_HINT.format(name="<name>") + ")",
+    )
+    if missing is not None:
+        return missing
     sec = Section(id="sweeps", title=TITLE, intro=INTRO)
     for p in parts:
         sec.headlines.extend(p.headlines)
