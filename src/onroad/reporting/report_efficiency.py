@@ -108,7 +108,7 @@ def efficiency_section(comparison: pd.DataFrame | None, parts: Sequence[Part]) -
     missing = unavailable_without_parts(
         parts, "efficiency_map", TITLE, INTRO,
         "no efficiency-map case is declared in "
-                           "conf/base/parameters_efficiency_map.yml",
+        "conf/base/parameters_efficiency_map.yml",
         "no case produced a map",
     )
     if missing is not None:

@@ -118,7 +118,7 @@ def gear_section(vehicle: Mapping[str, Any] | None, comparison: pd.DataFrame | N
     missing = unavailable_without_parts(
         parts, "gear_strategy", TITLE, INTRO,
         "no drive mode is declared in "
-                           "conf/base/parameters_gear_strategy.yml",
+        "conf/base/parameters_gear_strategy.yml",
         "no drive mode produced a result",
     )
     if missing is not None:
