@@ -5,7 +5,9 @@ of this project runs ``kedro run --params raw_dir=<campaign>`` exactly as a user
 process, the default pipeline, no other option), and the results are scored against the truth
 (:mod:`onroad.sample.scoring`). The table has one column per run and one row per figure (the
 worst case of each figure's cases in the run), then the worst over the runs with where it
-occurred. The last line reads ``worst <figure>=<value> ...`` so scripts can parse it.
+occurred. The cycle-energy figure is followed by its two sources (:mod:`truth_cycles`): the
+estimators' own error (the same comparison with the true road load as the reference) and the
+laboratory reference's deviation from the truth. The last line reads ``worst <figure>=<value> ...`` so scripts can parse it.
 
     .venv/bin/python benchmarks/accuracy.py                      # 3 seeds x 2 families
     .venv/bin/python benchmarks/accuracy.py --seeds 0 1 2 3 --families taycan_2gear
@@ -31,12 +33,18 @@ sys.path.insert(0, str(PROJECT / "src"))
 from onroad.sample import generate_campaign, load_truth  # noqa: E402
 from onroad.sample.scoring import score_run  # noqa: E402
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from truth_cycles import truth_cycle_scores  # noqa: E402
+
 FIGURES = (
     ("coastdown_rmse_n", "coastdown RMSE per case, N (worst case)"),
     ("constant_speed_rmse_n", "constant-speed RMSE per level, N (worst case)"),
     ("map_mae_pct_points.motoring", "motoring map MAE, pp (worst gear)"),
     ("map_mae_pct_points.regen", "regenerative map MAE, pp (worst gear)"),
     ("cycle_energy_mean_abs_diff_pct", "cycle energy, estimated vs reference, mean |diff| %"),
+    ("cycle_energy_vs_true_road_load_pct",
+     "  of which the estimators: estimated vs reference with the true road load, %"),
+    ("cycle_energy_lab_vs_true_pct", "  of which the lab: lab vs true road load, reference sets, %"),
     ("replay_mean_abs_error_pct", "replay vs measured battery energy, mean |error| %"),
     ("upshift_mean_deviation_kmh", "upshift line, mean deviation km/h (worst mode)"),
     ("imu_offset_error_ms", "IMU clock offset error, ms (worst drive)"),
@@ -89,7 +97,10 @@ def run_one(family: str, seed: int, workdir: Path, scale: float, reuse: bool) ->
     proc = subprocess.run([str(kedro), "run", "--params", f"raw_dir={camp}"], cwd=proj, env=env,
                           capture_output=True, text=True)
     (root / "kedro_run.log").write_text(proc.stdout + proc.stderr)
-    scores = score_run(proj / "data", load_truth(truth_dir)) if proc.returncode == 0 else {}
+    scores = {}
+    if proc.returncode == 0:
+        truth = load_truth(truth_dir)
+        scores = {**score_run(proj / "data", truth), **truth_cycle_scores(proj, camp, truth)}
     return {"family": family, "seed": seed, "rc": proc.returncode, "wall_s": time.time() - t0,
             "scores": scores, "log": root / "kedro_run.log"}
 

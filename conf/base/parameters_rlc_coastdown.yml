@@ -19,6 +19,8 @@ rlc_coastdown:
       min_segment_s: 3.0            # shortest raw coasting run kept, s
       leg_standstill_kmh: 2.0       # CAN speed at or below this is a standstill: it ends a leg
                                     # (out-and-back coastdowns turn round there), km/h
+      min_time_since_drive_start_s: 0.0  # warm-up: leave out samples earlier in their drive, s
+                                       # (0 = keep all; 1800 = ISO 28580's 30 min tyre warm-up)
     smooth:
       spec: {method: ema, alpha: 0.05}   # Table 4.2 ID 3: EMA0.05 (per 10 Hz sample; rescaled to the data's rate)
       edge_pad_s: 10.0              # point-reflection padding of each segment end before filtering, s (0 = seed)

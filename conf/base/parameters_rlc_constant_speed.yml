@@ -16,6 +16,8 @@ rlc_constant_speed:
       exclude_brake: true
       suspension_level: null        # set by the case (a level, "none" = not logged, null = any)
       drive_mode: null              # null = any
+      min_time_since_drive_start_s: 0.0  # warm-up: leave out samples earlier in their drive, s
+                                       # (0 = keep all; 1800 = ISO 28580's 30 min tyre warm-up)
     smooth:
       spec: {method: moving_average, window: 80}   # Table 4.4 ID 5: MA80 (10 Hz samples = 8 s)
       edge_pad_s: 10.0              # point-reflection padding of each segment end before filtering, s (0 = seed)

@@ -196,3 +196,33 @@ def test_sweep_loss_is_the_rmse_against_the_named_reference(synthetic_primary, c
     assert loss == pytest.approx(rmse_between_n(RoadLoad.from_mapping(model), truth["low"]))
     with pytest.raises(ValueError, match="not in reference"):
         sweep_loss(model, ref, {"reference": "epa"})
+
+
+def test_warm_up_step_leaves_out_the_start_of_each_drive(synthetic_primary, coast_params, vehicle):
+    """``min_time_since_drive_start_s`` removes exactly the samples recorded earlier in their
+    drive (each drive has its own clock), the funnel says when the kept samples began, and a
+    limit longer than every drive names the step that emptied the case."""
+    from onroad.rlc.warm_up import time_since_drive_start_s, warm_up_mask
+
+    since = time_since_drive_start_s(synthetic_primary)
+    first = synthetic_primary.groupby("drive")["time_s"].transform("min")
+    assert np.allclose(since, synthetic_primary["time_s"] - first) and (since >= 0).all()
+    keep, note = warm_up_mask(synthetic_primary, {"min_time_since_drive_start_s": 600.0})
+    assert (keep == (since >= 600.0)).all() and "600 s" in note
+    assert warm_up_mask(synthetic_primary, {"min_time_since_drive_start_s": 0})[0].all()
+
+    base = run(synthetic_primary, coast_params["medium"], vehicle, upto="select_coast_segments")
+    params = {**coast_params["medium"],
+              "select_coast_segments": {**coast_params["medium"]["select_coast_segments"],
+                                        "min_time_since_drive_start_s": 600.0}}
+    late = run(synthetic_primary, params, vehicle, upto="select_coast_segments")
+    row = {r["step"]: r for r in late.funnel}["warmed_up"]
+    assert "median" in row["note"] and "after their drive's start" in row["note"]
+    assert 0 < len(late.samples) < len(base.samples)
+    t_start = synthetic_primary.groupby("drive")["time_s"].min()
+    assert (late.samples["time_s"] - late.samples["drive"].map(t_start) >= 600.0).all()
+
+    longest = float(since.max())
+    params["select_coast_segments"]["min_time_since_drive_start_s"] = longest + 1.0
+    with pytest.raises(NoSegmentsError, match="warmed_up"):
+        run(synthetic_primary, params, vehicle, upto="select_coast_segments")

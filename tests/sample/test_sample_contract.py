@@ -171,3 +171,27 @@ def test_reference_folder(taycan):
     sh = pd.read_csv(camp / "reference" / "shift_strategy.csv")
     assert list(sh.columns) == ["drive_mode", "direction", "vehicle_speed_kmh", "motor_torque_nm"]
     pd.testing.assert_frame_equal(sh, truth.shift_lines, check_dtype=False)
+
+
+def test_true_reference_road_load_is_the_lab_file_without_its_deviation(variant, taycan):
+    """What the accuracy matrix uses to split the cycle figure: with the generator's laboratory
+    deviation switched off, its reference file IS the true reference (levels and the refitted
+    auto-levelling compound); with the deviation on, the two differ."""
+    from onroad.sample.scoring import true_reference_road_load
+
+    over = {"reference": {"lab_sigma_rel": {"f0": 0.0, "f1": 0.0, "f2": 0.0}}}
+    _, camp, truth = variant("taycan_2gear", seed=3, scale=0.1, overrides=over)
+    lab = yaml.safe_load((camp / "reference" / "road_load.yml").read_text())
+    true = true_reference_road_load(truth, lab)
+    assert set(true) == set(lab) and "normal" in true
+    for name in [*truth.road_load, "normal"]:
+        v = np.arange(true[name]["v_min_kmh"], true[name]["v_max_kmh"] + 1.0)
+        f_lab = lab[name]["f0"] + lab[name]["f1"] * v + lab[name]["f2"] * v * v
+        f_true = true[name]["f0"] + true[name]["f1"] * v + true[name]["f2"] * v * v
+        assert np.abs(f_lab - f_true).max() < 0.05, name  # the file rounds to 0.01 N etc.
+    assert true["epa"] == lab["epa"]
+
+    _, camp, truth = taycan
+    lab = yaml.safe_load((camp / "reference" / "road_load.yml").read_text())
+    true = true_reference_road_load(truth, lab)
+    assert any(abs(true[k]["f0"] - lab[k]["f0"]) > 0.5 for k in truth.road_load)

@@ -21,6 +21,7 @@ import numpy as np
 import pandas as pd
 
 from onroad.estimation import InsufficientDataError
+from onroad.rlc.warm_up import warm_up_mask, warm_up_note
 from onroad.schema import SAMPLE_RATE_HZ
 from onroad.signals.filters import normalise_spec
 from onroad.signals.segment_smoothing import smooth_by_segment
@@ -359,8 +360,8 @@ def brake_mask(primary: pd.DataFrame) -> tuple[np.ndarray, str]:
 def base_masks(primary: pd.DataFrame, params: Mapping[str, Any], stage: str,
                rate_hz: float = SAMPLE_RATE_HZ) -> list[tuple[str, np.ndarray, str]]:
     """The selection steps both methods share, in order: steering limit, no brake, suspension
-    level, drive mode (each as a sample mask with its funnel note; the caller adds its own
-    first steps). A filter whose signal is not logged is skipped, and its note says so."""
+    level, drive mode, warm-up (each as a sample mask with its funnel note; the caller adds its
+    own first steps). A filter whose signal is not logged is skipped, and its note says so."""
     steer, note = steering_mask(primary, params, stage, rate_hz)
     out = [("steering_within_limit", steer, note)]
     if params.get("exclude_brake", True):
@@ -370,6 +371,7 @@ def base_masks(primary: pd.DataFrame, params: Mapping[str, Any], stage: str,
         mask = selector_mask(primary, col, wanted)
         if mask is not None:
             out.append((col, mask, _describe_selector(col, wanted)))
+    out.append(("warmed_up", *warm_up_mask(primary, params)))
     return out
 
 
@@ -385,6 +387,8 @@ def run_masks(primary: pd.DataFrame, masks: list[tuple[str, np.ndarray, str]], r
         cum = cum & mask
         labels = label_segments(primary, cum, min_samples=1)
         n_seg = int(labels.max() + 1) if len(labels) else 0
+        if name == "warmed_up":
+            note += warm_up_note(primary, cum)
         rows.append({"step": name, "kdd_step": kdd_step, "n_segments": n_seg,
                      "n_samples": int(cum.sum()), "duration_s": float(cum.sum() / rate_hz),
                      "note": note})
@@ -444,6 +448,7 @@ __all__ = [
     "unlogged_note",
     "brake_mask",
     "base_masks",
+
     "NOT_LOGGED",
     "ADVICE",
     "run_masks",

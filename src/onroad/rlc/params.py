@@ -19,6 +19,7 @@ class SelectSegments(StageParams):
     drive_mode: str | None = None
     case: str | None = None
     pooled: bool | None = None
+    min_time_since_drive_start_s: float | None = None
 
 
 class Smooth(StageParams):

@@ -17,6 +17,21 @@ def _speed_to_rpm(v_kmh: float, ratio: float, radius_m: float) -> float:
     return v_kmh / 3.6 / radius_m * ratio * RPM_PER_RADPS
 
 
+def compound_quadratic(road_load: dict, rule: dict, v_range_kmh) -> tuple[float, float, float]:
+    """(f0 N, f1 N/(km/h), f2 N/(km/h)^2) of one quadratic fitted over ``v_range_kmh`` (1 km/h
+    steps) to the auto-levelling compound of a coastdown: level ``rule["below"]`` below
+    ``rule["raise_kmh"]`` (decelerating, the car raises there), ``rule["above"]`` above. What a
+    laboratory reports for the normal drive mode before its own deviation."""
+    lo, hi = v_range_kmh
+    v = np.arange(lo, hi + 0.1, 1.0)
+    below, above = road_load[rule["below"]], road_load[rule["above"]]
+    f = np.where(v < rule["raise_kmh"],
+                 below["f0"] + below["f1"] * v + below["f2"] * v * v,
+                 above["f0"] + above["f1"] * v + above["f2"] * v * v)
+    f2, f1, f0 = np.polyfit(v, f, 2)
+    return float(f0), float(f1), float(f2)
+
+
 def road_load_reference(preset: dict, rng: np.random.Generator) -> dict[str, dict]:
     """``reference/road_load.yml`` content: per level the truth with lab deviations drawn from
     ``reference.lab_sigma_rel`` (relative, per coefficient), ``normal`` (the auto-levelling
@@ -37,15 +52,9 @@ def road_load_reference(preset: dict, rng: np.random.Generator) -> dict[str, dic
     for name, c in rl.items():
         out[name] = perturb(float(c["f0"]), float(c["f1"]), float(c["f2"]), name)
     nm = preset.get("levelling_rule")
-    if nm:  # the compound of a coastdown (decelerating: the car raises at raise_kmh)
-        lo, hi = ranges.get("normal", [15, 160])
-        v = np.arange(lo, hi + 0.1, 1.0)
-        below, above = rl[nm["below"]], rl[nm["above"]]
-        f = np.where(v < nm["raise_kmh"],
-                     below["f0"] + below["f1"] * v + below["f2"] * v * v,
-                     above["f0"] + above["f1"] * v + above["f2"] * v * v)
-        f2, f1, f0 = np.polyfit(v, f, 2)
-        out["normal"] = perturb(float(f0), float(f1), float(f2), "normal")
+    if nm:
+        f0, f1, f2 = compound_quadratic(rl, nm, ranges.get("normal", [15, 160]))
+        out["normal"] = perturb(f0, f1, f2, "normal")
     for name in ("certificate", "epa"):
         if name in ref:
             out[name] = {k: float(v) for k, v in ref[name].items()}

@@ -165,3 +165,25 @@ def score_run(data_dir: Path, truth: SampleTruth) -> dict[str, Any]:
         if errs:
             out["imu_offset_error_ms"] = 1000.0 * max(errs)
     return out
+
+
+def true_reference_road_load(truth: SampleTruth, lab: dict[str, dict]) -> dict[str, dict]:
+    """The campaign's ``reference/road_load.yml`` entries with the laboratory deviation taken
+    out: per level the true coefficients at reference conditions, ``normal`` the true
+    auto-levelling compound refitted as one quadratic (what the laboratory reports before its
+    deviation), each over the laboratory entry's speed range; other entries (certificate, EPA)
+    as the laboratory file has them. With it, a cycle simulation measures the estimators'
+    error alone; against the laboratory file it measures that error plus the lab's own."""
+    from onroad.sample.reference import compound_quadratic
+
+    rl = {k: {"f0": c.f0_n, "f1": c.f1_n_per_kmh, "f2": c.f2_n_per_kmh2}
+          for k, c in truth.road_load.items()}
+    out = {k: dict(v) for k, v in lab.items()}
+    for name, entry in lab.items():
+        rng = (entry.get("v_min_kmh", 15.0), entry.get("v_max_kmh", 160.0))
+        if name in rl:
+            out[name] = {**rl[name], "v_min_kmh": rng[0], "v_max_kmh": rng[1]}
+        elif name == "normal" and truth.levelling_rule is not None:
+            f0, f1, f2 = compound_quadratic(rl, truth.levelling_rule.to_dict(), rng)
+            out[name] = {"f0": f0, "f1": f1, "f2": f2, "v_min_kmh": rng[0], "v_max_kmh": rng[1]}
+    return out

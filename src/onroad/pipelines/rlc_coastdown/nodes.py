@@ -4,7 +4,8 @@ In neutral the traction force is zero, so (eq. 3.1/3.6) ``(m + m_rot) * a = -(F_
 The chain, one stage per KDD step (Figure 3.3, Table 3.4):
 
 1. ``select_coast_segments`` (selection): neutral, no gap, speed above a threshold, steering
-   within a limit, no brake, the case's suspension level / drive mode, minimum length;
+   within a limit, no brake, the case's suspension level / drive mode, warm-up
+   (:mod:`onroad.rlc.warm_up`), minimum length;
 2. ``smooth`` (preprocessing): time-domain smoothing of the speeds (and, with the same filter,
    pitch, altitude and acceleration, so a causal filter's delay is the same for all);
 3. ``choose_speed_signal`` (preprocessing): CAN or GNSS speed, raw or pitch-corrected
@@ -79,7 +80,8 @@ SAMPLE_COLUMNS = {
 def select_coast_segments(primary: pd.DataFrame, params: dict) -> RlcData:
     """Coasting segments: neutral gear, speed above ``min_speed_kmh``, |steering| within
     ``max_steering_angle_deg``, no brake, the case's ``suspension_level`` / ``drive_mode`` (null =
-    any), at least ``min_segment_s`` long; ``leg`` numbers the coasting between standstills
+    any), at least ``min_time_since_drive_start_s`` after the drive's start, at least
+    ``min_segment_s`` long; ``leg`` numbers the coasting between standstills
     (CAN speed <= ``leg_standstill_kmh``) within a drive (:func:`.balance.leg_ids`). Raises a specific error when there is no neutral
     sample at all, when the case's level exists on no drive, or when a step removes the last
     segment."""
