@@ -7,7 +7,8 @@ process, the default pipeline, no other option), and the results are scored agai
 worst case of each figure's cases in the run), then the worst over the runs with where it
 occurred. The cycle-energy figure is followed by its two sources (:mod:`truth_cycles`): the
 estimators' own error (the same comparison with the true road load as the reference) and the
-laboratory reference's deviation from the truth. The last line reads ``worst <figure>=<value> ...`` so scripts can parse it.
+laboratory reference's deviation from the truth. The last line reads
+``worst <figure>=<value> ...`` so scripts can parse it.
 
     .venv/bin/python benchmarks/accuracy.py                      # 3 seeds x 2 families
     .venv/bin/python benchmarks/accuracy.py --seeds 0 1 2 3 --families taycan_2gear

@@ -208,7 +208,7 @@ def test_warm_up_step_leaves_out_the_start_of_each_drive(synthetic_primary, coas
     first = synthetic_primary.groupby("drive")["time_s"].transform("min")
     assert np.allclose(since, synthetic_primary["time_s"] - first) and (since >= 0).all()
     keep, note = warm_up_mask(synthetic_primary, {"min_time_since_drive_start_s": 600.0})
-    assert (keep == (since >= 600.0)).all() and "600 s" in note
+    assert (keep == (since >= 600.0)).all() and "600 s" in note(keep)
     assert warm_up_mask(synthetic_primary, {"min_time_since_drive_start_s": 0})[0].all()
 
     base = run(synthetic_primary, coast_params["medium"], vehicle, upto="select_coast_segments")

@@ -13,7 +13,7 @@ sweep engine reuses a stage's output for many branches).
 from __future__ import annotations
 
 import logging
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field, replace
 from typing import Any
 
@@ -21,12 +21,15 @@ import numpy as np
 import pandas as pd
 
 from onroad.estimation import InsufficientDataError
-from onroad.rlc.warm_up import warm_up_mask, warm_up_note
+from onroad.rlc.warm_up import warm_up_mask
 from onroad.schema import SAMPLE_RATE_HZ
 from onroad.signals.filters import normalise_spec
 from onroad.signals.segment_smoothing import smooth_by_segment
 
 log = logging.getLogger(__name__)
+
+MaskNote = str | Callable[[np.ndarray], str]
+"""A selection step's funnel note: fixed, or computed from the samples that survive the step."""
 
 
 FUNNEL_COLUMNS = ("step", "kdd_step", "n_segments", "n_samples", "duration_s", "note")
@@ -358,7 +361,7 @@ def brake_mask(primary: pd.DataFrame) -> tuple[np.ndarray, str]:
 
 
 def base_masks(primary: pd.DataFrame, params: Mapping[str, Any], stage: str,
-               rate_hz: float = SAMPLE_RATE_HZ) -> list[tuple[str, np.ndarray, str]]:
+               rate_hz: float = SAMPLE_RATE_HZ) -> list[tuple[str, np.ndarray, MaskNote]]:
     """The selection steps both methods share, in order: steering limit, no brake, suspension
     level, drive mode, warm-up (each as a sample mask with its funnel note; the caller adds its
     own first steps). A filter whose signal is not logged is skipped, and its note says so."""
@@ -375,10 +378,12 @@ def base_masks(primary: pd.DataFrame, params: Mapping[str, Any], stage: str,
     return out
 
 
-def run_masks(primary: pd.DataFrame, masks: list[tuple[str, np.ndarray, str]], rate_hz: float,
+def run_masks(primary: pd.DataFrame, masks: list[tuple[str, np.ndarray, MaskNote]], rate_hz: float,
               case: str, method: str, kdd_step: str = "selection") -> tuple[np.ndarray, list[dict]]:
-    """Apply cumulative sample masks; record segments/samples after each. Returns the final
-    mask and the funnel rows; raises :class:`NoSegmentsError` at the step that empties it."""
+    """Apply cumulative sample masks; record segments/samples after each. A step's note is a
+    string, or a function of the samples that survived the step (the funnel note of
+    ``warmed_up`` reports when they were recorded). Returns the final mask and the funnel rows;
+    raises :class:`NoSegmentsError` at the step that empties it."""
     from onroad.signals.segments import label_segments
 
     cum = np.ones(len(primary), dtype=bool)
@@ -387,8 +392,8 @@ def run_masks(primary: pd.DataFrame, masks: list[tuple[str, np.ndarray, str]], r
         cum = cum & mask
         labels = label_segments(primary, cum, min_samples=1)
         n_seg = int(labels.max() + 1) if len(labels) else 0
-        if name == "warmed_up":
-            note += warm_up_note(primary, cum)
+        if callable(note):  # a note that reports on what survived the step
+            note = note(cum)
         rows.append({"step": name, "kdd_step": kdd_step, "n_segments": n_seg,
                      "n_samples": int(cum.sum()), "duration_s": float(cum.sum() / rate_hz),
                      "note": note})
@@ -448,7 +453,6 @@ __all__ = [
     "unlogged_note",
     "brake_mask",
     "base_masks",
-
     "NOT_LOGGED",
     "ADVICE",
     "run_masks",

@@ -9,7 +9,7 @@ samples out, and its funnel note always says when the selected samples were reco
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from typing import Any
 
 import numpy as np
@@ -24,23 +24,26 @@ def time_since_drive_start_s(primary: pd.DataFrame) -> np.ndarray:
     return (t - t.groupby(primary["drive"]).transform("min")).to_numpy(float)
 
 
-def warm_up_mask(primary: pd.DataFrame, params: Mapping[str, Any]) -> tuple[np.ndarray, str]:
-    """Samples at least ``min_time_since_drive_start_s`` (s) after their drive's start. Cold
-    tyres roll with more resistance, so runs early in a drive read f0 high; the standards warm
-    the vehicle up before the test (GTR 15 Annex 4, SAE J2263; ISO 28580 conditions
-    passenger-car tyres for 30 min). 0 keeps every sample (the default: campaigns recorded
-    after a warm-up, or too short to spare one)."""
+def warm_up_mask(primary: pd.DataFrame, params: Mapping[str, Any]
+                 ) -> tuple[np.ndarray, Callable[[np.ndarray], str]]:
+    """Samples at least ``min_time_since_drive_start_s`` (s) after their drive's start, and the
+    step's funnel note as a function of the samples that survive it (:func:`warm_up_note`).
+    0 keeps every sample (the default: campaigns recorded after a warm-up, or too short to
+    spare one)."""
     limit = float(params.get("min_time_since_drive_start_s") or 0.0)
+    since = time_since_drive_start_s(primary)
     if limit <= 0:
-        return np.ones(len(primary), dtype=bool), "no warm-up exclusion (min_time_since_drive_start_s: 0)"
-    return time_since_drive_start_s(primary) >= limit, f">= {limit:g} s after the drive's start"
+        mask, rule = np.ones(len(primary), dtype=bool), "no warm-up exclusion (min_time_since_drive_start_s: 0)"
+    else:
+        mask, rule = since >= limit, f">= {limit:g} s after the drive's start"
+    return mask, lambda selected: rule + warm_up_note(since, selected)
 
 
-def warm_up_note(primary: pd.DataFrame, selected: np.ndarray) -> str:
-    """The funnel's word on warm-up: when the selected samples were recorded, as the median and
-    the 10th percentile of their time since the drive's start, s."""
+def warm_up_note(since_s: np.ndarray, selected: np.ndarray) -> str:
+    """When the selected samples were recorded: the median and the 10th percentile of their
+    time since the drive's start ``since_s`` (s, per sample)."""
     if not selected.any():
         return ""
-    p10, p50 = np.percentile(time_since_drive_start_s(primary)[selected], [10, 50])
+    p10, p50 = np.percentile(since_s[selected], [10, 50])
     return (f"; the selected samples began a median {p50:.0f} s (10 % before {p10:.0f} s) after "
             "their drive's start: runs before the tyres are warm read f0 high")

@@ -36,6 +36,7 @@ import numpy as np
 import pandas as pd
 
 from onroad.physics.road_load import RoadLoad
+from onroad.sample.reference import compound_quadratic
 from onroad.sample.truth import SampleTruth
 
 SPEED_RANGE_KMH = (15.0, 140.0)
@@ -174,8 +175,6 @@ def true_reference_road_load(truth: SampleTruth, lab: dict[str, dict]) -> dict[s
     deviation), each over the laboratory entry's speed range; other entries (certificate, EPA)
     as the laboratory file has them. With it, a cycle simulation measures the estimators'
     error alone; against the laboratory file it measures that error plus the lab's own."""
-    from onroad.sample.reference import compound_quadratic
-
     rl = {k: {"f0": c.f0_n, "f1": c.f1_n_per_kmh, "f2": c.f2_n_per_kmh2}
           for k, c in truth.road_load.items()}
     out = {k: dict(v) for k, v in lab.items()}
