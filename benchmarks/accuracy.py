@@ -14,6 +14,14 @@ laboratory reference's deviation from the truth. The last line reads
     .venv/bin/python benchmarks/accuracy.py --seeds 0 1 2 3 --families taycan_2gear
     .venv/bin/python benchmarks/accuracy.py --reuse              # keep generated campaigns
 
+Campaigns off the matrix (another seed, a variant of :mod:`onroad.sample.variants`, files
+deleted after generation, as a user's campaign arrives with something missing) are given as
+``--run FAMILY:SEED[:VARIANT[:GLOB,GLOB...]]`` (repeatable, with ``--scale``), for example::
+
+    .venv/bin/python benchmarks/accuracy.py --scale 0.5 \
+        --run "taycan_2gear:31:winter_day:imu/drive_002.csv" \
+        --run "compact_bev_1gear:17:no_steering:can/drive_003.*"
+
 Takes ~1 min per run on 2 cores. Run by hand (not a test); the CI tests run one seed per family.
 """
 
@@ -85,13 +93,35 @@ def temp_project(root: Path) -> Path:
     return proj
 
 
-def run_one(family: str, seed: int, workdir: Path, scale: float, reuse: bool) -> dict:
-    root = workdir / f"{family}-seed{seed}"
+def parse_run(spec: str) -> dict:
+    """``FAMILY:SEED[:VARIANT[:GLOB,GLOB...]]`` as a dict (``variant`` None when empty or
+    ``-``; ``remove`` the globs, relative to the campaign folder)."""
+    parts = spec.split(":")
+    if len(parts) < 2 or not parts[1].lstrip("-").isdigit():
+        raise SystemExit(f"--run {spec!r}: expected FAMILY:SEED[:VARIANT[:GLOB,...]]")
+    variant = parts[2] if len(parts) > 2 and parts[2] not in ("", "-") else None
+    remove = [g for g in (parts[3].split(",") if len(parts) > 3 else []) if g]
+    return {"family": parts[0], "seed": int(parts[1]), "variant": variant, "remove": remove}
+
+
+def run_name(family: str, seed: int, variant: str | None, remove: list[str]) -> str:
+    return f"{family}-seed{seed}" + (f"-{variant}" if variant else "") + ("-damaged" if remove else "")
+
+
+def run_one(family: str, seed: int, workdir: Path, scale: float, reuse: bool,
+            variant: str | None = None, remove: list[str] | None = None) -> dict:
+    remove = list(remove or [])
+    root = workdir / run_name(family, seed, variant, remove)
     camp, truth_dir = root / "campaign", root / "truth"
     t0 = time.time()
+    removed: list[str] = []
     if not (reuse and (camp / "vehicle.yml").exists()):
         generate_campaign(family, camp, truth_dir, seed=seed, scale=scale, progress=False,
-                          overwrite=True)
+                          overwrite=True, variant=variant)
+        for pattern in remove:
+            for f in sorted(camp.glob(pattern)):
+                f.unlink()
+                removed.append(str(f.relative_to(camp)))
     proj = temp_project(root)
     env = {**os.environ, "KEDRO_DISABLE_TELEMETRY": "true"}
     kedro = Path(sys.executable).with_name("kedro")
@@ -102,8 +132,16 @@ def run_one(family: str, seed: int, workdir: Path, scale: float, reuse: bool) ->
     if proc.returncode == 0:
         truth = load_truth(truth_dir)
         scores = {**score_run(proj / "data", truth), **truth_cycle_scores(proj, camp, truth)}
-    return {"family": family, "seed": seed, "rc": proc.returncode, "wall_s": time.time() - t0,
-            "scores": scores, "log": root / "kedro_run.log"}
+    return {"family": family, "seed": seed, "variant": variant, "removed": removed,
+            "rc": proc.returncode, "wall_s": time.time() - t0, "scores": scores,
+            "log": root / "kedro_run.log"}
+
+
+def run_label(r: dict, sep: str = " ") -> str:
+    """``family seed N`` plus the variant and what was deleted, for the table and messages."""
+    extra = ([r["variant"]] if r.get("variant") else []) + (
+        [f"without {', '.join(r['removed'])}"] if r.get("removed") else [])
+    return f"{r['family']}{sep}seed {r['seed']}" + "".join(f"{sep}{e}" for e in extra)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -113,22 +151,27 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--scale", type=float, default=1.0)
     ap.add_argument("--workdir", type=Path, default=Path("/tmp/onroad-accuracy"))
     ap.add_argument("--reuse", action="store_true", help="reuse generated campaigns")
+    ap.add_argument("--run", action="append", default=[], metavar="FAMILY:SEED[:VARIANT[:GLOB,...]]",
+                    help="a campaign off the matrix (repeatable; replaces --seeds/--families)")
     args = ap.parse_args(argv)
+    specs = ([parse_run(s) for s in args.run] if args.run else
+             [{"family": f, "seed": s, "variant": None, "remove": []}
+              for f in args.families for s in args.seeds])
 
     from rich.console import Console
     from rich.table import Table
 
     runs = []
-    for family in args.families:
-        for seed in args.seeds:
-            r = run_one(family, seed, args.workdir, args.scale, args.reuse)
-            status = "ok" if r["rc"] == 0 else f"FAILED (exit {r['rc']}, see {r['log']})"
-            print(f"{family} seed {seed}: {status} in {r['wall_s']:.0f} s", flush=True)
-            runs.append(r)
+    for spec in specs:
+        r = run_one(spec["family"], spec["seed"], args.workdir, args.scale, args.reuse,
+                    spec["variant"], spec["remove"])
+        status = "ok" if r["rc"] == 0 else f"FAILED (exit {r['rc']}, see {r['log']})"
+        print(f"{run_label(r)}: {status} in {r['wall_s']:.0f} s", flush=True)
+        runs.append(r)
     table = Table(title="accuracy matrix (worst case per run; the case in brackets)")
     table.add_column("figure")
     for r in runs:
-        table.add_column(f"{r['family']}\nseed {r['seed']}")
+        table.add_column(run_label(r, "\n"))
     table.add_column("worst")
     worst_line = []
     for figure, label in FIGURES:
@@ -138,15 +181,14 @@ def main(argv: list[str] | None = None) -> int:
             cells.append("—" if not math.isfinite(value) else
                          f"{value:.2f}" + (f" ({case})" if case else ""))
             if math.isfinite(value) and not (value <= worst[0]):
-                worst = (value, f"{r['family']} seed {r['seed']}" + (f" {case}" if case else ""))
+                worst = (value, run_label(r) + (f" {case}" if case else ""))
         table.add_row(label, *cells, "—" if not math.isfinite(worst[0]) else
                       f"{worst[0]:.2f} ({worst[1]})")
         worst_line.append(f"{figure.replace('.', '_')}={worst[0]:.2f}")
     Console(width=240).print(table)
     failed = [r for r in runs if r["rc"] != 0]
     if failed:
-        print("runs that did not complete: " + ", ".join(f"{r['family']} seed {r['seed']}"
-                                                         for r in failed))
+        print("runs that did not complete: " + ", ".join(run_label(r) for r in failed))
     print("worst " + " ".join(worst_line))
     return 1 if failed else 0
 

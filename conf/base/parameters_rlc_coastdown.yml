@@ -63,6 +63,14 @@ rlc_coastdown:
       weighting: none               # none (= seed: every bin counts once) | duration
       nonnegative: true             # bound f0, f1, f2 >= 0
       min_points: 5                 # fewest speed bins accepted for a fit (>= 3)
+      prior:                        # physical anchors (robust_quadratic): they decide only where the bins
+                                    # do not span the speeds (runs ending at 60 km/h: the curve below them)
+        f2: aero                    # aero: 0.5 rho c_w A from vehicle.yml's drag_coefficient, frontal_area_m2 | none
+        f2_rel_std: 0.25            # its standard deviation, fraction (wheels, cooling flow, yaw on the road)
+        air_density_kg_m3: 1.20     # ASSUMED air density for the prior (20 degC, 100 kPa; winter ~1.27)
+        f1_n_per_kmh: 0.0           # f1 prior mean, N/(km/h) (as rlc_constant_speed)
+        f1_std_n_per_kmh: 1.0       # its standard deviation, N/(km/h): weak; the EPA coastdown targets of
+                                    # the 2022 EVs have f1 0.04-1.9 N/(km/h) (5-95 %), within 2 std
     estimate_uncertainty:
       n_resamples: 200              # bootstrap replicates over segments (0 = skip)
       confidence: 0.9               # 90 % percentile interval -> ci90

@@ -10,9 +10,9 @@ from onroad.campaign_facts import campaign_facts
 from onroad.pipelines.rlc_coastdown.nodes import (
     CHAIN,
     merge_level_cases,
-    pitch_correction_effect,
     sweep_loss,
 )
+from onroad.pipelines.rlc_coastdown.pitch_effect import pitch_correction_effect
 from onroad.rlc import (
     CaseNotFoundError,
     InsufficientPointsError,
@@ -63,7 +63,7 @@ def test_compound_normal_model_matches_the_auto_levelling_truth(synthetic_primar
     c = merged.contributions
     assert c.loc[c.speed_kmh < switch, "segment"].str.startswith("medium").all()
     assert c.loc[c.speed_kmh >= switch, "segment"].str.startswith("low").all()
-    model = CHAIN.stages[-1].func(merged, coast_params["low"]["fit_road_load"])
+    model = CHAIN.stages[-1].func(merged, coast_params["low"]["fit_road_load"], vehicle)
     assert model["case"] == "compound_normal"
     v = np.arange(15, 160.5, 0.5)
     err = RoadLoad.from_mapping(model).force_n(v) - syn._road_load("auto", v)
@@ -98,7 +98,7 @@ def test_a_1_hz_recording_gives_the_same_coefficients(synthetic_primary, coast_p
         fast_m = run(synthetic_primary, coast_params[level], vehicle)
         slow_d = run(slow, coast_params[level], vehicle, upto="compute_force")
         assert slow_d.sample_rate_hz == pytest.approx(1.0)
-        slow_m = CHAIN.stages[-1].func(slow_d, coast_params[level]["fit_road_load"])
+        slow_m = CHAIN.stages[-1].func(slow_d, coast_params[level]["fit_road_load"], vehicle)
         diff = rmse_between_n(RoadLoad.from_mapping(fast_m), RoadLoad.from_mapping(slow_m))
         assert diff <= 6.0, f"{level}: 1 Hz differs from 10 Hz by {diff:.1f} N RMSE"
         # trimming 5 s is 5 s at both rates (not 5 samples): similar kept duration
@@ -110,9 +110,9 @@ def test_a_1_hz_recording_gives_the_same_coefficients(synthetic_primary, coast_p
 def test_bootstrap_ci_brackets_the_estimate(synthetic_primary, coast_params, vehicle):
     p = coast_params["low"]
     bins = run(synthetic_primary, p, vehicle, upto="compute_force")
-    fit = CHAIN.stages[-1].func(bins, p["fit_road_load"])
+    fit = CHAIN.stages[-1].func(bins, p["fit_road_load"], vehicle)
     model = estimate_uncertainty(bins, fit, {"n_resamples": 60, "confidence": 0.9, "seed": 1},
-                                 p["fit_road_load"])
+                                 p["fit_road_load"], vehicle)
     assert set(model) - {"notes"} == {"case", "method", "status", "f0_n", "f1_n_per_kmh", "f2_n_per_kmh2",
                           "v_min_kmh", "v_max_kmh", "n_segments", "ci90"}
     assert model["status"] == "estimated"
@@ -226,3 +226,40 @@ def test_warm_up_step_leaves_out_the_start_of_each_drive(synthetic_primary, coas
     params["select_coast_segments"]["min_time_since_drive_start_s"] = longest + 1.0
     with pytest.raises(NoSegmentsError, match="warmed_up"):
         run(synthetic_primary, params, vehicle, upto="select_coast_segments")
+
+
+def test_runs_that_end_at_60_kmh_keep_a_physical_curve_below_them(coast_params, vehicle, truth):
+    """Split runs 110 -> 60 km/h only (a short track, or a campaign that skips the low run):
+    the bins span ~70-105 km/h, and each run carries its own disturbance (wind, cold tyres:
+    10 N per run, 10 N per bin, eight draws). Over 20-150 km/h the chain's anchored fit (f2
+    about c_w A, f1 about 0; conf ``fit_road_load.prior``) stays within 20 N RMSE of the truth
+    with f2 within 25 % of the truth in every draw; the same bins fitted without the anchors
+    trade f2 against f1 (f2 below half the truth in some draw) and leave the curve below the
+    bins to chance."""
+    from dataclasses import replace
+
+    rng = np.random.default_rng(0)
+    scen = [syn.Scenario(f"short_{k}", "low", [("coast", 110.0, 60.0)] * 2, drive_mode="sport")
+            for k in range(2)]
+    primary = pd.concat([syn.simulate_drive(s, rng) for s in scen], ignore_index=True)
+    p = coast_params["low"]
+    bins = run(primary, p, vehicle, upto="balance_directions")
+    c = bins.contributions
+    assert c["speed_kmh"].min() >= 60 and c["speed_kmh"].max() <= 110
+    fit = CHAIN.stages[-1].func
+    v = np.arange(20.0, 150.0, 1.0)
+    anchored_rmse, free_f2 = [], []
+    for seed in range(8):
+        r = np.random.default_rng(100 + seed)
+        per_run = dict(zip(c["segment"].unique(), r.normal(0.0, 10.0, c["segment"].nunique())))
+        d = replace(bins, contributions=c.assign(
+            force_n=c["force_n"] + c["segment"].map(per_run) + r.normal(0.0, 10.0, len(c))))
+        anchored = fit(d, p["fit_road_load"], vehicle)
+        free = fit(d, {**p["fit_road_load"], "prior": None}, vehicle)
+        anchored_rmse.append(rmse_between_n(RoadLoad.from_mapping({**anchored, "v_min_kmh": 20.0,
+                                                                    "v_max_kmh": 150.0}),
+                                            truth["low"]))
+        assert abs(anchored["f2_n_per_kmh2"] / truth["low"].f2_n_per_kmh2 - 1.0) <= 0.25
+        free_f2.append(free["f2_n_per_kmh2"] / truth["low"].f2_n_per_kmh2)
+    assert max(anchored_rmse) <= 20.0, anchored_rmse
+    assert min(free_f2) < 0.5, free_f2

@@ -136,3 +136,22 @@ def test_a_drive_declared_flat_is_kept_with_source_flat(synthetic_primary, cruis
     p["correct_pitch"]["without_grade_source"] = "keep"
     kept = _run(primary, p, vehicle)
     assert set(kept.extra["grade_sources"].values()) == {"none"} and len(kept.samples) == len(d.samples)
+
+
+def test_the_outlier_threshold_also_applies_to_the_anchored_fit():
+    """The seed's outlier threshold (a sweep factor of the coastdown grid) works with the priors
+    too: a bin 300 N off is dropped (counted in n_outliers, False in inliers) and the refit
+    equals the anchored fit of the clean points; without a threshold it pulls the curve."""
+    rng = np.random.default_rng(2)
+    v = np.linspace(20, 150, 23)
+    clean = TRUE.force_n(v) + rng.normal(0.0, 5.0, v.size)
+    f = clean.copy()
+    f[11] += 300.0
+    kept = fit_quadratic_robust(v, f, prior=PRIOR, huber_k=None, outlier_threshold_std=2.0)
+    reference = fit_quadratic_robust(np.delete(v, 11), np.delete(clean, 11), prior=PRIOR,
+                                     huber_k=None)
+    assert kept.n_outliers == 1 and not kept.inliers[11] and kept.inliers.sum() == v.size - 1
+    np.testing.assert_allclose(kept.coefficients, reference.coefficients, rtol=1e-6, atol=1e-6)
+    pulled = fit_quadratic_robust(v, f, prior=PRIOR, huber_k=None)
+    assert abs(pulled.force_n(v[11]) - TRUE.force_n(v[11])) > 5.0 * abs(
+        kept.force_n(v[11]) - TRUE.force_n(v[11]))

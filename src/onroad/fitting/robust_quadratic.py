@@ -19,7 +19,7 @@ Plain numerics; nothing here knows about Kedro.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from onroad.fitting.quadratic import (
@@ -101,12 +101,17 @@ def fit_quadratic_robust(
     min_points: int = MIN_POINTS_QUADRATIC,
     min_scale_n: float = 1.0,
     max_iterations: int = 30,
+    outlier_threshold_std: float | None = None,
 ) -> QuadraticFit:
     """Huber quadratic with coefficient priors through the points in ``[v_min_kmh, v_max_kmh]``.
 
     ``huber_k`` None = plain (weighted) least squares with the priors. ``min_scale_n`` bounds the
     points' robust scale from below (N) so a perfect fit cannot make the prior vanish.
     ``n_outliers`` counts the points that ended down-weighted below one half.
+    ``outlier_threshold_std`` (the seed's outlier threshold, as in
+    :func:`~onroad.fitting.quadratic.fit_quadratic`): the points farther from the fit than this
+    many standard deviations of its residuals are dropped and the fit is repeated once; they
+    count in ``n_outliers`` and are False in ``inliers``.
 
     Raises :class:`QuadraticFitError` when fewer than ``min_points`` finite points lie in the
     range. With a prior on f2, two distinct speeds suffice; without, three.
@@ -147,8 +152,23 @@ def fit_quadratic_robust(
             break
         coef = new
     resid = fu - (coef[0] + coef[1] * vu + coef[2] * vu * vu)
-    return QuadraticFit(
+    fit = QuadraticFit(
         f0_n=float(coef[0]), f1_n_per_kmh=float(coef[1]), f2_n_per_kmh2=float(coef[2]),
         v_min_kmh=float(vu.min()), v_max_kmh=float(vu.max()), n_points=int(use.sum()),
         n_outliers=int((hub < 0.5).sum()), residual_std_n=float(np.std(resid)), inliers=use,
     )
+    if outlier_threshold_std is None:
+        return fit
+    thr = float(outlier_threshold_std)
+    if thr <= 0:
+        raise QuadraticFitError(f"outlier_threshold_std must be > 0 or None, got {thr}")
+    sd = float(np.std(resid))
+    keep = use.copy()
+    keep[use] = np.abs(resid) <= thr * sd
+    n_drop = int(use.sum() - keep.sum())
+    if sd <= 0 or n_drop == 0 or keep.sum() < need or np.unique(v[keep]).size < max(1, need_speeds):
+        return fit
+    refit = fit_quadratic_robust(
+        v, np.where(keep, f, np.nan), v_min_kmh, v_max_kmh, w, prior, huber_k, nonnegative,
+        min_points, min_scale_n, max_iterations)
+    return replace(refit, n_outliers=refit.n_outliers + n_drop)

@@ -93,7 +93,8 @@ def fit_points(points: pd.DataFrame, params: Mapping[str, Any], label: str,
     ``weighting`` (``none``: every point counts once, the seed; ``duration``: a point weighs its
     number of samples, so a 60 s cruise hold outweighs a 5 s stub). ``robust: huber`` (with
     ``huber_k``) and ``prior`` (:func:`coefficient_prior`, needs ``vehicle``) select the robust,
-    physically anchored fit of :mod:`onroad.fitting.robust_quadratic`. Too few points is an
+    physically anchored fit of :mod:`onroad.fitting.robust_quadratic`; without Huber weights
+    the outlier threshold applies to it as to the plain fit. Too few points is an
     :class:`InsufficientPointsError` carrying ``funnel`` (the case is not estimated)."""
     lo, hi = require(params, "speed_range_kmh", "fit_road_load")
     thr = params.get("outlier_threshold_std")
@@ -115,7 +116,9 @@ def fit_points(points: pd.DataFrame, params: Mapping[str, Any], label: str,
                 prior=coefficient_prior(params, vehicle, label),
                 huber_k=float(params.get("huber_k", 1.345)) if robust == "huber" else None,
                 nonnegative=bool(params.get("nonnegative", False)),
-                min_points=int(params.get("min_points", 3)))
+                min_points=int(params.get("min_points", 3)),
+                outlier_threshold_std=(None if robust == "huber" or thr in (None, "none", "None")
+                                       else float(thr)))
         return fit_quadratic(
             v, f, v_min_kmh=lo, v_max_kmh=hi,
             outlier_threshold_std=None if thr in (None, "none", "None") else float(thr),

@@ -324,12 +324,14 @@ def compute_force(data: RlcData, params: dict, vehicle: dict) -> RlcData:
     return replace(data, contributions=contrib, extra={**data.extra, "inertial_mass_kg": mass})
 
 
-def fit_road_load(data: RlcData, params: dict) -> dict[str, Any]:
-    """Quadratic fit of the per-bin mean force over ``speed_range_kmh`` with outlier rejection
-    (``outlier_threshold_std``, null = none). Returns the model dict (results-contract keys plus
-    diagnostics ``n_points``, ``n_outliers``, ``residual_std_n``, ``mean_bin_spread_n``)."""
+def fit_road_load(data: RlcData, params: dict, vehicle: dict | None = None) -> dict[str, Any]:
+    """Quadratic fit of the per-bin mean force over ``speed_range_kmh``: outlier rejection
+    (``outlier_threshold_std``, null = none) and the physical anchors ``prior``
+    (:func:`onroad.rlc.coefficient_prior`: f2 about c_w A, f1 about 0), which decide only where
+    the bins do not span the speeds. Returns the model dict (results-contract keys plus
+    ``n_points``, ``n_outliers``, ``residual_std_n``, ``mean_bin_spread_n``)."""
     points = aggregate_points(data.contributions)
-    fit = fit_points(points, params, f"coastdown case {data.case!r}")
+    fit = fit_points(points, params, f"coastdown case {data.case!r}", vehicle, data.funnel)
     used = points.loc[fit.inliers]
     return model_dict(
         data.case, METHOD, fit, n_segments=data.contributions["segment"].nunique(),
@@ -354,7 +356,7 @@ CHAIN = Chain(
               extras=("vehicle",)),
         Stage("normalise_conditions", normalise_conditions, "coast_normalised", "transformation"),
         Stage("balance_directions", balance_directions, "velocity_bins", "transformation"),
-        Stage("fit_road_load", fit_road_load, "road_load_fit", "mining"),
+        Stage("fit_road_load", fit_road_load, "road_load_fit", "mining", extras=("vehicle",)),
     ),
 )
 
@@ -363,38 +365,3 @@ def sweep_loss(model: dict, campaign_reference: dict, loss_params: dict) -> floa
     """RMSE in N of ``model`` against the reference named ``loss_params["reference"]``, over the
     overlap of their speed ranges (:func:`onroad.physics.road_load.rmse_between_n`)."""
     return sweep_loss_common(model, campaign_reference, loss_params)
-
-
-def pitch_correction_effect(
-    smoothed: RlcData, choose: dict, trim: dict, derivative: dict, bins: dict, force: dict,
-    vehicle: dict,
-) -> pd.DataFrame:
-    """Velocity-domain points with and without pitch correction (seed Figure 5.3).
-
-    The chain from ``choose_speed_signal`` to ``compute_force`` runs on the smoothed segments with
-    the pitch-corrected variant of the configured speed source; the uncorrected variant then uses
-    the *same* segments (those the corrected run kept after ``filter_by_derivative``), so the
-    comparison isolates the correction: with the derivative filter applied to raw speeds, downhill
-    coastdowns (which speed up) would be dropped and the survivors' spread would look small.
-    Columns ``variant`` (uncorrected | pitch_corrected), ``group, speed_kmh, force_n,
-    force_std_n`` (NaN for bins with fewer than two segments), ``n_segments``; empty when the
-    corrected variant loses every segment."""
-    base = str(choose.get("speed_signal", "can_raw")).split("_")[0]
-    cols = ["variant", "group", "speed_kmh", "force_n", "force_std_n", "n_segments"]
-    try:
-        corr = choose_speed_signal(smoothed, {**choose, "speed_signal": f"{base}_pitch_corrected"}, vehicle)
-        corr = filter_by_derivative(trim_segments(corr, trim), derivative)
-        kept = set(corr.samples["segment"].unique().tolist())
-        corr = compute_force(bin_by_speed(corr, bins), force, vehicle)
-        raw = choose_speed_signal(smoothed, {**choose, "speed_signal": f"{base}_raw"}, vehicle)
-        raw = trim_segments(raw, trim)
-        raw = replace(raw, samples=raw.samples.loc[raw.samples["segment"].isin(kept)])
-        raw = compute_force(bin_by_speed(raw, bins), force, vehicle)
-    except (NoSegmentsError, SignalUnavailableError):
-        return pd.DataFrame(columns=cols)
-    parts = []
-    for variant, d in (("uncorrected", raw), ("pitch_corrected", corr)):
-        pts = aggregate_points(d.contributions).assign(variant=variant)
-        pts.loc[pts["n_segments"] < 2, "force_std_n"] = np.nan
-        parts.append(pts)
-    return pd.concat(parts, ignore_index=True)[cols]

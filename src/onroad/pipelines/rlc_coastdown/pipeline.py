@@ -13,7 +13,8 @@ from onroad.cases import Case, CaseRegistry
 from onroad.physics.coastdown_precision import PRECISION_COLUMNS
 from onroad.pipelines.rlc_coastdown.balance import normalise_conditions
 from onroad.pipelines.rlc_coastdown.compound import merge_level_cases
-from onroad.pipelines.rlc_coastdown.nodes import CHAIN, fit_road_load, pitch_correction_effect
+from onroad.pipelines.rlc_coastdown.nodes import CHAIN, fit_road_load
+from onroad.pipelines.rlc_coastdown.pitch_effect import pitch_correction_effect
 from onroad.pipelines.rlc_coastdown.precision import (
     coastdown_precision_table,
     merge_level_precision,
@@ -118,8 +119,8 @@ def compound_pipeline(case: Case, levels: list[Case], strict: bool = False) -> P
                   tags=["transformation"]),
         case_node(normalise_conditions, ["merged_bins", "params:normalise_conditions"],
                   "velocity_bins", "normalise_conditions", ns, strict, tags=["transformation"]),
-        case_node(fit_road_load, ["velocity_bins", "params:fit_road_load"], "road_load_fit",
-                  "fit_road_load", ns, strict, tags=["mining"]),
+        case_node(fit_road_load, ["velocity_bins", "params:fit_road_load", "vehicle"],
+                  "road_load_fit", "fit_road_load", ns, strict, tags=["mining"]),
         *evaluation_nodes(case, strict),
         case_node(merge_level_precision,
                   {"velocity_bins": "velocity_bins", "params": "params:coastdown_precision",
