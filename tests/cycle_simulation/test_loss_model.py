@@ -20,7 +20,7 @@ from onroad.simulation.loss_model import (
     with_model_holes,
 )
 from onroad.simulation.parameter_sets import build_setup
-from onroad.simulation.powertrain import electrical_power_w
+from onroad.simulation.electrical_power import electrical_power_w
 
 RPM_TO_RADPS = np.pi / 30.0
 

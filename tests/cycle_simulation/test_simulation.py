@@ -22,7 +22,7 @@ from onroad.simulation import (
     select_gears,
     simulate,
 )
-from onroad.simulation.powertrain import electrical_power_w
+from onroad.simulation.electrical_power import electrical_power_w
 from onroad.simulation.shift import ShiftStrategyError, left_of_polyline
 
 CYCLES_DIR = Path(__file__).resolve().parents[2] / "data" / "01_raw" / "cycles"

@@ -4,18 +4,22 @@ import math
 
 import pytest
 
-from onroad.physics.reference_conditions import (
+from onroad.physics.ambient_mass_correction import (
+    air_density_correction_k2,
+    average_mass_kg,
+    mass_correction_k1_n,
+    rolling_resistance_temperature_factor,
+)
+from onroad.physics.reference_conditions import correct_to_reference
+from onroad.physics.reference_presets import (
     GTR15,
     SAE_J2263,
     ReferenceConditionsError,
-    aerodynamic_drag_relative_air_n,
-    air_density_correction_k2,
-    average_mass_kg,
-    correct_to_reference,
-    mass_correction_k1_n,
-    on_board_reference_f2_n_per_kmh2,
     reference_conditions,
-    rolling_resistance_temperature_factor,
+)
+from onroad.physics.wind_correction import (
+    aerodynamic_drag_relative_air_n,
+    on_board_reference_f2_n_per_kmh2,
     stationary_wind_speed_mps,
     wind_correction_w1_n,
 )
@@ -188,7 +192,7 @@ def test_along_road_wind_components_worked_example():
     """A 5 m/s wind from 30°: a run heading 30° meets a 5 m/s headwind, one heading 210° a
     5 m/s tailwind, one heading 120° none; heading 0° meets 5·cos 30° = 4.330 m/s.
     On board: v_r = 110 km/h at yaw 10° while driving 100 km/h: 110·cos 10° − 100 = 108.3289 − 100 = 8.3289 km/h."""
-    from onroad.physics.reference_conditions import (
+    from onroad.physics.wind_correction import (
         along_road_headwind_mps,
         relative_air_headwind_kmh,
     )

@@ -29,6 +29,11 @@ correction constants are not reproduced here — pass ``k0_per_k`` if the lab us
 
 A correction whose input is missing is skipped and the result says so (``notes``); nothing is
 assumed silently. Plain numerics; nothing here knows about Kedro.
+
+This module holds :func:`correct_to_reference` and its result :class:`ReferenceCorrection`; the
+presets are in :mod:`onroad.physics.reference_presets`, the terms K2, K0 factor and K1 in
+:mod:`onroad.physics.ambient_mass_correction` and w1 with the wind components in
+:mod:`onroad.physics.wind_correction`. Their public names are importable from here as well.
 """
 
 from __future__ import annotations
@@ -39,209 +44,38 @@ from typing import Any, Literal
 
 import numpy as np
 
+from onroad.physics.ambient_mass_correction import (
+    air_density_correction_k2,
+    average_mass_kg,
+    mass_correction_k1_n,
+    rolling_resistance_temperature_factor,
+)
+from onroad.physics.reference_presets import (
+    GTR15,
+    K0_DEFAULT_PER_K,
+    PRESETS,
+    R_DRY_AIR_J_PER_KG_K,
+    SAE_J2263,
+    ReferenceConditions,
+    ReferenceConditionsError,
+    reference_conditions,
+)
 from onroad.physics.road_load import RoadLoad
-
-K0_DEFAULT_PER_K = 8.6e-3
-"""GTR 15 §4.5.5.1: rolling-resistance correction factor K0 when no vehicle-specific value is
-determined, 1/K (= 1/°C)."""
-
-KMH_PER_MPS = 3.6
-R_DRY_AIR_J_PER_KG_K = 287.058
-"""Specific gas constant of dry air, J/(kg K) (for the reference air density only)."""
+from onroad.physics.wind_correction import (
+    KMH_PER_MPS,
+    aerodynamic_drag_relative_air_n,
+    along_road_headwind_mps,
+    on_board_reference_f2_n_per_kmh2,
+    on_board_wind_correction_w1_n,
+    relative_air_headwind_kmh,
+    stationary_wind_speed_mps,
+    wind_correction_w1_n,
+)
 
 CORRECTIONS = ("air_density", "rolling_resistance_temperature", "test_mass", "wind")
 """Names of the corrections as the results contract records them."""
 
 WindMethod = Literal["stationary", "on_board"]
-
-
-class ReferenceConditionsError(ValueError):
-    """An input to a reference-condition correction is not physical (negative mass, p ≤ 0 ...)."""
-
-
-@dataclass(frozen=True)
-class ReferenceConditions:
-    """Reference conditions a road load is corrected to.
-
-    Attributes:
-        name: ``"gtr15"`` or ``"sae_j2263"`` (the results contract's ``standard``).
-        temperature_c: reference ambient temperature, °C.
-        pressure_kpa: reference ambient pressure, kPa.
-        temperature_k: the reference temperature in the K2 denominator, K, as the standard
-            writes it (GTR 15 §4.5.2 writes 293 K, not 293.15 K).
-    """
-
-    name: str
-    temperature_c: float
-    pressure_kpa: float
-    temperature_k: float
-
-    @property
-    def air_density_kg_per_m3(self) -> float:
-        """Dry-air density at the reference conditions (ideal gas, T = temperature_c + 273.15)."""
-        return self.pressure_kpa * 1e3 / (R_DRY_AIR_J_PER_KG_K * (self.temperature_c + 273.15))
-
-
-GTR15 = ReferenceConditions("gtr15", 20.0, 100.0, 293.0)
-"""GTR 15 Annex 4 §4.5: 20 °C, 100 kPa (K2 with 293 K as written)."""
-SAE_J2263 = ReferenceConditions("sae_j2263", 20.0, 98.21, 293.15)
-"""SAE J2263 / 40 CFR 1066.305(a): 20 °C, 98.21 kPa, no wind (K2 with 20 °C = 293.15 K)."""
-PRESETS: dict[str, ReferenceConditions] = {r.name: r for r in (GTR15, SAE_J2263)}
-
-
-def reference_conditions(name: str) -> ReferenceConditions:
-    """The preset ``gtr15`` or ``sae_j2263``; else a :class:`ReferenceConditionsError`."""
-    try:
-        return PRESETS[str(name).lower()]
-    except KeyError:
-        raise ReferenceConditionsError(
-            f"unknown reference conditions {name!r}: use one of {sorted(PRESETS)} "
-            "(gtr15 = 20 °C / 100 kPa, sae_j2263 = 20 °C / 98.21 kPa)"
-        ) from None
-
-
-def air_density_correction_k2(
-    temperature_c: float, pressure_kpa: float, reference: ReferenceConditions = GTR15
-) -> float:
-    """K2 = (T/T_ref)·(p_ref/p), GTR 15 §4.5.2 (T_ref = 293 K, p_ref = 100 kPa for gtr15).
-
-    ``temperature_c`` and ``pressure_kpa`` are the arithmetic mean ambient temperature (°C,
-    converted to K by + 273.15) and pressure (kPa) during the test. K2 multiplies f2: the
-    aerodynamic force scales with air density ρ = p/(R·T); on a cold day (T < 293 K, K2 < 1) the
-    denser air raised the as-driven f2, which K2 scales back to the reference density.
-    Dimensionless.
-    """
-    t_k = float(temperature_c) + 273.15
-    p = float(pressure_kpa)
-    if not (t_k > 0 and p > 0):
-        raise ReferenceConditionsError(
-            f"air-density correction needs T > 0 K and p > 0 kPa, got {temperature_c} °C and "
-            f"{pressure_kpa} kPa: check the units (°C and kPa) of the ambient signals"
-        )
-    return (t_k / reference.temperature_k) * (reference.pressure_kpa / p)
-
-
-def rolling_resistance_temperature_factor(
-    temperature_c: float,
-    k0_per_k: float = K0_DEFAULT_PER_K,
-    reference: ReferenceConditions = GTR15,
-) -> float:
-    """1 + K0·(T − T_ref), GTR 15 §4.5.5.1 (T_ref = 20 °C; K0 default 8.6e-3 1/K).
-
-    Multiplies f0 (after wind and mass corrections) and f1: tyres roll with less resistance when
-    warm, so a test at 5 °C (factor 0.871) gives a higher as-driven f0 than at 20 °C.
-    """
-    return 1.0 + float(k0_per_k) * (float(temperature_c) - reference.temperature_c)
-
-
-def average_mass_kg(mass_before_kg: float, mass_after_kg: float) -> float:
-    """m_av: arithmetic mean of the vehicle masses weighed before and after the road-load
-    determination (including driver and equipment), GTR 15 §4.2.1.6 / §4.5.4, kg."""
-    m = 0.5 * (float(mass_before_kg) + float(mass_after_kg))
-    if not m > 0:
-        raise ReferenceConditionsError(
-            f"vehicle masses must be > 0 kg, got {mass_before_kg}, {mass_after_kg}"
-        )
-    return m
-
-
-def mass_correction_k1_n(f0_n: float, test_mass_kg: float, m_av_kg: float) -> float:
-    """K1 = f0·(1 − TM/m_av), GTR 15 §4.5.4, N.
-
-    Subtracted from f0: rolling resistance is proportional to mass, so a coastdown driven at
-    m_av is scaled to the test mass TM (``f0 − K1 = f0·TM/m_av``).
-    """
-    tm, m_av = float(test_mass_kg), float(m_av_kg)
-    if not (tm > 0 and m_av > 0):
-        raise ReferenceConditionsError(
-            f"test mass and m_av must be > 0 kg, got TM={tm}, m_av={m_av}"
-        )
-    return float(f0_n) * (1.0 - tm / m_av)
-
-
-def wind_correction_w1_n(f2_n_per_kmh2: float, wind_speed_mps: float) -> float:
-    """w1 = 3.6²·f2·v_w², GTR 15 §4.5.3.1.1 (stationary anemometry), N.
-
-    ``wind_speed_mps`` is v_w, the along-road wind speed alongside the test road that alternating
-    runs do not cancel (:func:`stationary_wind_speed_mps`). With along-road wind u, a pair of
-    opposite runs measures f2·((v+u)² + (v−u)²)/2 = f2·(v² + u²): the residual f2·u² (u in
-    km/h, hence the 3.6²) is constant in v and is removed from f0.
-    """
-    return KMH_PER_MPS**2 * float(f2_n_per_kmh2) * float(wind_speed_mps) ** 2
-
-
-def stationary_wind_speed_mps(
-    direction_a_mps: float, direction_b_mps: float | None = None
-) -> float:
-    """v_w for :func:`wind_correction_w1_n`: the lower of the mean along-road wind speeds measured
-    by the stationary anemometer during the runs of each direction (GTR 15 §4.5.3.1.1), m/s.
-
-    Magnitudes are used (the sign of the along-road component differs between the directions).
-    With one value only, that value is v_w.
-    """
-    a = abs(float(direction_a_mps))
-    return a if direction_b_mps is None else min(a, abs(float(direction_b_mps)))
-
-
-def along_road_headwind_mps(wind_speed_mps, wind_from_deg, heading_deg):
-    """Along-road component of a stationary anemometer's wind for a run driven at
-    ``heading_deg`` (deg clockwise from north), m/s: w·cos(wind_from − heading), positive when
-    the wind blows against the vehicle (headwind). ``wind_from_deg`` is the direction the wind
-    comes from (meteorological convention, drives.yml ``wind_from_deg``)."""
-    d = np.radians(np.asarray(wind_from_deg, dtype=float) - np.asarray(heading_deg, dtype=float))
-    return np.asarray(wind_speed_mps, dtype=float) * np.cos(d)
-
-
-def relative_air_headwind_kmh(relative_air_speed_kmh, relative_air_angle_deg, ground_speed_kmh):
-    """Along-vehicle headwind from an on-board anemometer, km/h: v_r·cos(Y) − v, where v_r is the
-    air speed the vehicle sees, Y its yaw angle and v the ground speed (positive = headwind)."""
-    vr = np.asarray(relative_air_speed_kmh, dtype=float)
-    y = np.radians(np.asarray(relative_air_angle_deg, dtype=float))
-    return vr * np.cos(y) - np.asarray(ground_speed_kmh, dtype=float)
-
-
-def on_board_wind_correction_w1_n() -> float:
-    """w1 for the on-board anemometry coastdown method: 0 N (GTR 15 §4.5.3.1.2).
-
-    That method fits the equation of motion (§4.3.2.5) with the measured air speed v_r and yaw
-    angle Y relative to the vehicle (aerodynamic drag ½·ρ·A_f·C_D(Y)·v_r²) and evaluates the road
-    load at v_r = v, Y = 0: the wind is already removed, so no further f0 correction applies.
-    See :func:`aerodynamic_drag_relative_air_n` and :func:`on_board_reference_f2_n_per_kmh2`.
-    """
-    return 0.0
-
-
-def aerodynamic_drag_relative_air_n(
-    air_speed_mps,
-    yaw_deg,
-    cd_yaw_coefficients,
-    frontal_area_m2: float,
-    air_density_kg_per_m3: float,
-):
-    """Aerodynamic drag with the air speed relative to the vehicle (GTR 15 §4.3.2.5.3), N.
-
-    D_aero = ½·ρ·A_f·C_D(Y)·v_r² with C_D(Y) = a0 + a1·Y + a2·Y² + a3·Y³ + a4·Y⁴ (Y in degrees,
-    ``cd_yaw_coefficients`` = (a0, ..., a4), fewer terms allowed). ``air_speed_mps`` is the
-    on-board anemometer's air speed v_r, m/s; ``yaw_deg`` its yaw angle Y.
-    """
-    y = np.asarray(yaw_deg, dtype=float)
-    cd = np.polynomial.polynomial.polyval(y, np.asarray(cd_yaw_coefficients, dtype=float))
-    vr = np.asarray(air_speed_mps, dtype=float)
-    return 0.5 * float(air_density_kg_per_m3) * float(frontal_area_m2) * cd * vr * vr
-
-
-def on_board_reference_f2_n_per_kmh2(
-    cd_zero_yaw: float, frontal_area_m2: float, reference: ReferenceConditions = GTR15
-) -> float:
-    """The aerodynamic f2 of an on-board anemometry fit at no wind and reference air density,
-    N/(km/h)²: ½·ρ_ref·A_f·a0 / 3.6² (v_r = v, Y = 0 in :func:`aerodynamic_drag_relative_air_n`)."""
-    return (
-        0.5
-        * reference.air_density_kg_per_m3
-        * float(frontal_area_m2)
-        * float(cd_zero_yaw)
-        / KMH_PER_MPS**2
-    )
 
 
 @dataclass(frozen=True)
@@ -438,3 +272,31 @@ def _wind_w1_n(
         "the wind to first order, the residual 3.6²·f2·v_w² stays in f0"
     )
     return 0.0
+
+
+__all__ = [
+    "CORRECTIONS",
+    "GTR15",
+    "K0_DEFAULT_PER_K",
+    "KMH_PER_MPS",
+    "PRESETS",
+    "R_DRY_AIR_J_PER_KG_K",
+    "SAE_J2263",
+    "ReferenceConditions",
+    "ReferenceConditionsError",
+    "ReferenceCorrection",
+    "WindMethod",
+    "aerodynamic_drag_relative_air_n",
+    "air_density_correction_k2",
+    "along_road_headwind_mps",
+    "average_mass_kg",
+    "correct_to_reference",
+    "mass_correction_k1_n",
+    "on_board_reference_f2_n_per_kmh2",
+    "on_board_wind_correction_w1_n",
+    "reference_conditions",
+    "relative_air_headwind_kmh",
+    "rolling_resistance_temperature_factor",
+    "stationary_wind_speed_mps",
+    "wind_correction_w1_n",
+]

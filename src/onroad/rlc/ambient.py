@@ -28,7 +28,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from onroad.physics.reference_conditions import (
+from onroad.physics.wind_correction import (
     along_road_headwind_mps,
     relative_air_headwind_kmh,
     stationary_wind_speed_mps,

@@ -26,7 +26,8 @@ from typing import Any
 
 import pandas as pd
 
-from onroad.physics.reference_conditions import K0_DEFAULT_PER_K, correct_to_reference
+from onroad.physics.reference_conditions import correct_to_reference
+from onroad.physics.reference_presets import K0_DEFAULT_PER_K
 from onroad.physics.road_load import RoadLoad
 from onroad.physics.road_load_units import dyno_set_coefficients, round_coefficients, to_epa_units
 from onroad.rlc.ambient import (

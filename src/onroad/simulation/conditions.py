@@ -23,13 +23,11 @@ from typing import Any
 
 import numpy as np
 
-from onroad.physics.reference_conditions import (
-    GTR15,
-    ReferenceConditions,
+from onroad.physics.ambient_mass_correction import (
     air_density_correction_k2,
-    reference_conditions,
     rolling_resistance_temperature_factor,
 )
+from onroad.physics.reference_presets import GTR15, ReferenceConditions, reference_conditions
 from onroad.physics.road_load import RoadLoad
 
 K0_DEFAULT_PER_K = 8.6e-3

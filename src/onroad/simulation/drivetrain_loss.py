@@ -39,8 +39,9 @@ import numpy as np
 import pandas as pd
 from scipy.optimize import least_squares
 
-from onroad.simulation.powertrain import VehicleSetup, simulate
-from onroad.simulation.replay import DriveIntervals
+from onroad.simulation.powertrain import simulate
+from onroad.simulation.replay_intervals import DriveIntervals
+from onroad.simulation.vehicle_setup import VehicleSetup
 
 LOSS_COLUMNS = ("residual_nm", "t_pos_nm", "t_neg_nm", "n_krpm", "rotor_accel", "gear",
                 "wheel_to_motor_m", "case", "speed_kmh", "logged_nm")

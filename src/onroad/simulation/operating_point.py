@@ -19,7 +19,7 @@ from onroad.simulation.cycles import IntervalKinematics
 from onroad.simulation.shift import select_gears
 
 if TYPE_CHECKING:
-    from onroad.simulation.powertrain import VehicleSetup
+    from onroad.simulation.vehicle_setup import VehicleSetup
 
 _NO_ROAD_LOAD = RoadLoad(0.0, 0.0, 0.0)
 

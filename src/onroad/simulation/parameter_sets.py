@@ -29,7 +29,7 @@ from onroad.physics.efficiency_lookup import EfficiencyLookup
 from onroad.physics.road_load import RoadLoad
 from onroad.simulation.loss_model import fit_gear_models, with_model_holes
 from onroad.simulation.loss_model import settings as loss_model_settings
-from onroad.simulation.powertrain import RegenSettings, SimulationSetupError, VehicleSetup
+from onroad.simulation.vehicle_setup import RegenSettings, SimulationSetupError, VehicleSetup
 from onroad.simulation.shift import ShiftStrategy
 
 SOURCES = ("estimated", "reference")

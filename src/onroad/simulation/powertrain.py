@@ -10,6 +10,7 @@ Per interval of the trace (see :mod:`onroad.simulation.cycles`):
 3. the gear from the shift strategy with hysteresis (:func:`onroad.simulation.shift.select_gears`);
 4. mechanical power ``P_mech = M_motor * omega`` (equation 3.18);
 5. electrical power through the efficiency map of that gear (bilinear lookup,
+   :func:`onroad.simulation.electrical_power.electrical_power_w`,
    :class:`onroad.physics.efficiency_lookup.EfficiencyLookup`): ``P_elec = P_mech / eta`` when
    motoring (equation 3.19); when braking either nothing (regeneration off: the seed, positive
    torque only) or ``P_elec = P_regen * eta_regen`` with ``P_regen`` limited by the motor torque,
@@ -21,26 +22,21 @@ Outside the covered part of a map the lookup falls back to the nearest covered n
 power (below its torque) or efficiency is used (:mod:`onroad.simulation.map_fallback`); those
 intervals are counted (``n_outside_map``). Efficiencies are floored at ``min_efficiency`` so a
 poorly covered low-load corner cannot divide by ~0 (counted as ``n_efficiency_floored``).
+
+The parameter set is :class:`onroad.simulation.vehicle_setup.VehicleSetup`; this module holds
+:func:`simulate`, its per-interval power flow (W), the time series and the totals (kWh).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
 
-from onroad.physics.efficiency_lookup import EfficiencyLookup
-from onroad.physics.road_load import RoadLoad
-from onroad.physics.units import rpm_to_radps
-from onroad.simulation.blending import RegenBlend, braking_decel_mps2, regen_torque_nm
+from onroad.simulation.blending import braking_decel_mps2, regen_torque_nm
 from onroad.simulation.cycles import IntervalKinematics
-from onroad.simulation.loss_model import LossModel
-from onroad.simulation.map_fallback import (
-    FALLBACKS,
-    constant_loss_power_w,
-    loss_model_power_w,
-)
+from onroad.simulation.electrical_power import electrical_power_w
 from onroad.simulation.operating_point import (
     MotorPoint,
     gear_per_interval,
@@ -48,145 +44,9 @@ from onroad.simulation.operating_point import (
     motor_torque_speed_per_gear,
     traction_force_per_interval_n,
 )
-from onroad.simulation.shift import ShiftStrategy
+from onroad.simulation.vehicle_setup import VehicleSetup
 
 J_PER_KWH = 3.6e6
-
-
-class SimulationSetupError(ValueError):
-    """A vehicle parameter set that cannot be simulated (missing map for a gear, bad value)."""
-
-
-@dataclass(frozen=True)
-class RegenSettings:
-    """Regenerative braking switch and limits.
-
-    Attributes:
-        enabled: False reproduces the seed (positive torque only, braking costs nothing).
-        max_torque_nm: largest regenerative motor torque (magnitude), N m; None = the motor's
-            maximum torque.
-        max_power_w: largest regenerative mechanical power at the motor (magnitude), W.
-        min_speed_kmh: below this vehicle speed only the friction brakes act, km/h (only
-            without a ``blend``, which holds the low-speed fade itself).
-        blend: the regenerated share of the braking demand vs deceleration and speed
-            (:class:`onroad.simulation.blending.RegenBlend`, estimated from the campaign);
-            None = every braking torque is regenerated within the limits.
-    """
-
-    enabled: bool = False
-    max_torque_nm: float | None = None
-    max_power_w: float = float("inf")
-    min_speed_kmh: float = 0.0
-    blend: RegenBlend | None = None
-
-
-@dataclass(frozen=True)
-class VehicleSetup:
-    """One complete parameter set for the simulation.
-
-    Attributes:
-        name: parameter-set name (``reference``, ``estimated``, ...).
-        road_load: F_drag(v) model (km/h based).
-        mass_kg: test mass, kg. rotating_mass_kg: equivalent rotating mass, kg.
-        wheel_radius_m: dynamic rolling radius, m.
-        gear_ratios: overall motor-to-wheel ratio per gear (index 0 = gear 1).
-        motoring_maps: efficiency lookup per gear for positive torque.
-        regen_maps: efficiency lookup per gear for negative torque (None where absent).
-        shift_strategy: None for a single-speed drivetrain.
-        max_motor_torque_nm, max_motor_speed_rpm: motor limits (counted, and speed forces
-            an upshift).
-        gearbox_efficiency: mesh efficiency of gearbox + final drive on the transmitted torque
-            (1.0: the seed; the maps of eq. 2.13 hold the motor and inverter, not the gearbox).
-        gearbox_drag_nm, gearbox_drag_nm_per_krpm, gearbox_drag_nm_per_krpm2: gearbox drag
-            torque at the motor side, ``drag_nm + drag_nm_per_krpm * n + drag_nm_per_krpm2 *
-            n^2`` N m with ``n = rpm / 1000``, in gear only (0: the seed).
-        torque_gain: logged motor torque per true motor torque (a torque-signal gain the
-            replay's drivetrain-loss fit finds; the maps relate the battery to the *logged*
-            torque), applied on top of the mesh efficiency; 1.0 = the seed.
-        rotor_inertia_kgm2: motor rotor inertia, adds ``J * j_g * a / r`` motor torque in gear
-            (0: the seed, where the rotating-mass allowance covers it).
-        aux_power_w: constant auxiliary power, W (a replay passes the measured one instead).
-        idle_power_w: drivetrain standby power (inverter, motor control) drawn while the motor
-            delivers no torque (standstill, neutral, friction-only braking), W. The maps of
-            equation 2.13 already hold it wherever the torque is not zero; 0 = the seed.
-        min_efficiency: efficiency floor, 0..1.
-        outside_map_fallback: ``loss_model`` (default), ``constant_loss`` or ``nearest``: see
-            :mod:`onroad.simulation.map_fallback`.
-        motoring_loss_models, regen_loss_models: per gear the loss model fitted to the map's
-            covered nodes (:mod:`onroad.simulation.loss_model`), used outside the map with
-            ``loss_model``; empty or None for a gear: ``constant_loss`` there.
-        loss_model_residual: ``nearest`` (the model's residual at the nearest covered node is
-            added, continuous at the coverage's edge) or ``none``.
-        regen: regenerative braking switch and limits.
-        notes: assumptions taken while building the set (reported with the results).
-    """
-
-    name: str
-    road_load: RoadLoad
-    mass_kg: float
-    rotating_mass_kg: float
-    wheel_radius_m: float
-    gear_ratios: tuple[float, ...]
-    motoring_maps: tuple[EfficiencyLookup, ...]
-    regen_maps: tuple[EfficiencyLookup | None, ...]
-    shift_strategy: ShiftStrategy | None
-    max_motor_torque_nm: float = float("inf")
-    max_motor_speed_rpm: float = float("inf")
-    gearbox_efficiency: float = 1.0
-    gearbox_drag_nm: float = 0.0
-    gearbox_drag_nm_per_krpm: float = 0.0
-    gearbox_drag_nm_per_krpm2: float = 0.0
-    torque_gain: float = 1.0
-    rotor_inertia_kgm2: float = 0.0
-    aux_power_w: float = 0.0
-    idle_power_w: float = 0.0
-    min_efficiency: float = 0.05
-    outside_map_fallback: str = "loss_model"
-    motoring_loss_models: tuple[LossModel | None, ...] = ()
-    regen_loss_models: tuple[LossModel | None, ...] = ()
-    loss_model_residual: str = "nearest"
-    regen: RegenSettings = field(default_factory=RegenSettings)
-    notes: tuple[str, ...] = ()
-
-    def __post_init__(self) -> None:
-        n = len(self.gear_ratios)
-        if n < 1:
-            raise SimulationSetupError(f"parameter set {self.name!r}: no gear ratios given")
-        if len(self.motoring_maps) != n:
-            raise SimulationSetupError(
-                f"parameter set {self.name!r}: {n} gears but {len(self.motoring_maps)} motoring "
-                "efficiency maps; one map per gear is needed"
-            )
-        if self.regen.enabled and any(m is None for m in self.regen_maps[:n]):
-            raise SimulationSetupError(
-                f"parameter set {self.name!r}: regeneration is on but a gear has no regen map"
-            )
-        if not 0.0 < self.gearbox_efficiency <= 1.0 or not 0.0 < self.min_efficiency <= 1.0:
-            raise SimulationSetupError(
-                f"parameter set {self.name!r}: gearbox_efficiency and min_efficiency must be "
-                f"in (0, 1], got {self.gearbox_efficiency}, {self.min_efficiency}"
-            )
-        if not 0.5 <= self.torque_gain <= 1.5:
-            raise SimulationSetupError(
-                f"parameter set {self.name!r}: torque_gain must be within 0.5..1.5, got "
-                f"{self.torque_gain}")
-        if self.wheel_radius_m <= 0 or self.mass_kg <= 0:
-            raise SimulationSetupError(
-                f"parameter set {self.name!r}: wheel_radius_m and mass_kg must be positive"
-            )
-        if self.outside_map_fallback not in FALLBACKS:
-            raise SimulationSetupError(
-                f"parameter set {self.name!r}: outside_map_fallback must be one of {FALLBACKS}, "
-                f"got {self.outside_map_fallback!r}"
-            )
-        if n > 1 and self.shift_strategy is None:
-            raise SimulationSetupError(
-                f"parameter set {self.name!r}: {n} gears need a shift strategy"
-            )
-
-    @property
-    def n_gears(self) -> int:
-        return len(self.gear_ratios)
 
 
 @dataclass(frozen=True)
@@ -387,61 +247,3 @@ def _outside_share_pct(p_motor_w: np.ndarray, outside: np.ndarray, dt_s: np.ndar
     e = np.abs(np.nan_to_num(p_motor_w)) * dt_s
     total = float(e.sum())
     return float(e[np.asarray(outside, bool)].sum() / total * 100.0) if total > 0 else float("nan")
-
-
-def electrical_power_w(
-    setup: VehicleSetup, gear_index: np.ndarray, motor_speed_rpm: np.ndarray, torque_nm: np.ndarray
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Electrical power at the battery terminals for motor operating points, W (without aux).
-
-    Positive torque goes through the motoring map of the gear (``P_mech / eta``, equation
-    3.19), negative torque through its regen map (``P_mech * eta``; only when regeneration is
-    on, else it costs and returns nothing); outside a map's covered cells the fallback
-    ``setup.outside_map_fallback`` applies (:mod:`onroad.simulation.map_fallback`). Where no map
-    is used (zero torque, or braking without regeneration) the drivetrain draws
-    ``setup.idle_power_w``, which is also the floor of the motoring power. Returns
-    ``(power_w, eta, outside_map, floored)``; ``eta`` (the effective efficiency) is NaN where
-    no map was used.
-    """
-    n = torque_nm.size
-    omega = rpm_to_radps(motor_speed_rpm)
-    p_mech = torque_nm * omega
-    eta = np.full(n, np.nan)
-    loss = np.full(n, np.nan)  # constant-loss fallback where it applies
-    outside = np.zeros(n, dtype=bool)
-    pos = p_mech > 0.0
-    neg = (p_mech < 0.0) & setup.regen.enabled
-    for g in range(setup.n_gears):
-        in_g = gear_index == g
-        for sel, maps, models, regen in (
-                (pos & in_g, setup.motoring_maps, setup.motoring_loss_models, False),
-                (neg & in_g, setup.regen_maps, setup.regen_loss_models, True)):
-            if not sel.any():
-                continue
-            e, o = maps[g].efficiency(motor_speed_rpm[sel], torque_nm[sel])
-            eta[sel], outside[sel] = e, o
-            model = models[g] if g < len(models) else None
-            if setup.outside_map_fallback == "loss_model" and model is not None and o.any():
-                idx = np.flatnonzero(sel)[o]
-                loss[idx] = loss_model_power_w(maps[g], model, motor_speed_rpm[idx],
-                                               torque_nm[idx], regen, setup.loss_model_residual)
-            elif setup.outside_map_fallback != "nearest" and o.any():
-                idx = np.flatnonzero(sel)[o]
-                p_loss, below = constant_loss_power_w(
-                    maps[g], motor_speed_rpm[idx], torque_nm[idx], regen
-                )
-                loss[idx[below]] = p_loss[below]
-    floored = np.isfinite(eta) & (eta < setup.min_efficiency)
-    eta = np.where(floored, setup.min_efficiency, eta)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        const = np.isfinite(loss)
-        p_elec = np.where(pos, p_mech / eta, 0.0)
-        p_elec = np.where(neg, p_mech * eta, p_elec)
-        p_elec = np.where(const, p_mech + np.nan_to_num(loss), p_elec)
-        eta = np.where(const & pos, p_mech / p_elec, eta)
-        eta = np.where(const & neg, p_elec / p_mech, eta)
-    # the standby power is a floor when motoring: a map measured as eq. 2.13 holds it, but its
-    # P/eta tends to 0 with the torque while the inverter keeps drawing it
-    p_elec = np.where(pos, np.maximum(p_elec, float(setup.idle_power_w)), p_elec)
-    p_elec = np.where(pos | neg, p_elec, float(setup.idle_power_w))
-    return np.nan_to_num(p_elec), eta, outside, floored

@@ -3,7 +3,7 @@
 A replay interval runs from a valid sample to the next one (both outside any gap); ``start``
 indexes the intervals' first samples in the drive's rows ``d`` sorted by time. Continuous
 signals give the mean of the interval's two ends, flags, levels and the gear the value at its
-first end. The steps of :func:`onroad.simulation.replay.prepare_drive`; plain numerics.
+first end. The steps of :func:`onroad.simulation.replay_intervals.prepare_drive`; plain numerics.
 """
 
 from __future__ import annotations

@@ -21,7 +21,8 @@ from onroad.simulation.parameter_sets import (
     build_setup,
     road_load_from,
 )
-from onroad.simulation.powertrain import VehicleSetup, simulate
+from onroad.simulation.powertrain import simulate
+from onroad.simulation.vehicle_setup import VehicleSetup
 from onroad.pipelines.cycle_simulation.settings import level_road_loads, regen_limit  # noqa: F401
 
 log = logging.getLogger(__name__)

@@ -1,10 +1,10 @@
 """The drive replay node: every drive of the campaign replayed with the estimated parameters.
 
-Orchestration only; the numerics are in :mod:`onroad.simulation.replay` (a drive's intervals and
-energies), :mod:`onroad.simulation.drivetrain_loss` (the in-gear loss) and
-:mod:`onroad.simulation.blending` (brake blending, lift-off recuperation). What a drive is
-replayed with is fitted on the drives of the *other* folds (k-fold by drive): no drive validates
-parameters fitted on itself.
+Orchestration only; the numerics are in :mod:`onroad.simulation.replay_intervals` (a drive's
+intervals), :mod:`onroad.simulation.replay` (its energies), :mod:`onroad.simulation.drivetrain_loss`
+(the in-gear loss) and :mod:`onroad.simulation.blending` (brake blending, lift-off
+recuperation). What a drive is replayed with is fitted on the drives of the *other* folds
+(k-fold by drive): no drive validates parameters fitted on itself.
 """
 
 from __future__ import annotations
@@ -40,15 +40,10 @@ from onroad.simulation.drivetrain_loss import (
     loss_regressors,
 )
 from onroad.simulation.parameter_sets import MissingParameterError, build_setup
-from onroad.simulation.powertrain import VehicleSetup, simulate
-from onroad.simulation.replay import (
-    DriveIntervals,
-    ReplayError,
-    estimate_idle_power_w,
-    prepare_drive,
-    replay_drive,
-    summarise_replay,
-)
+from onroad.simulation.powertrain import simulate
+from onroad.simulation.replay import estimate_idle_power_w, replay_drive, summarise_replay
+from onroad.simulation.replay_intervals import DriveIntervals, ReplayError, prepare_drive
+from onroad.simulation.vehicle_setup import VehicleSetup
 
 log = logging.getLogger(__name__)
 
