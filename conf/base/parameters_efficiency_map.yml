@@ -32,6 +32,8 @@ efficiency_map:
         cell_torque_nm: 10.0       # N m (|torque|)
         min_cell_samples: 20       # samples for a cell to take part (per direction to be "shared")
         min_shared_cells: 5        # cells driven in both directions, at least
+        fallback: loss_model       # fewer: one smooth loss model per gear carries the loss (its
+                                   # terms as the simulation's outside-map model) | none: not estimated
         min_direction_samples: 200 # motoring and regenerating samples, at least each
         estimate_lags: true        # fit the torque and speed lags (else 0)
         max_abs_lag_s: 0.25        # s; a fitted lag is clipped to +- this

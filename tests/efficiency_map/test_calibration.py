@@ -162,3 +162,21 @@ def test_the_chain_maps_shaft_torque_against_the_truth(hard):
     assert np.mean(np.abs(errors["estimate"])) < 0.5
     assert np.mean(errors["none"]) < -2.0  # logged torque 2 % low, wheel speed 1.2 % low
     assert "power calibration from" in notes["estimate"] and "off" in notes["none"]
+
+
+def test_too_few_cells_driven_both_ways_fall_back_to_the_loss_model(hard):
+    """Everyday driving regenerates at other torques than it drives: no cell of the plane is
+    driven both ways. The smooth loss model per gear then carries the loss and still recovers
+    the gain x speed bias within 0.3 % (the per-cell surfaces: 0.1 %); with ``fallback: none``
+    the calibration is not estimated and says why."""
+    primary, vehicle = hard
+    params = {"min_shared_cells": 10_000}
+    cal = _calibrate(primary, vehicle, params)
+    assert cal.status == "estimated" and cal.loss_surface == "model"
+    assert cal.power_scale == pytest.approx(HARD["torque_gain"] * (1 + HARD["speed_bias"]),
+                                            abs=0.003)
+    assert "smooth loss model" in cal.note()
+    off = _calibrate(primary, vehicle, {**params, "fallback": "none"})
+    assert off.status == "not_estimated" and "driven in both directions" in off.reason
+    with pytest.raises(EfficiencyMapError, match="power_calibration.fallback"):
+        _calibrate(primary, vehicle, {"fallback": "guess"})

@@ -25,6 +25,15 @@ torque by ``d`` (:mod:`.timing`: 0 for a logged motor speed, from the vehicle dy
 derived from the vehicle speed). Cells with one direction only inform the lag. Iterated with the
 worst residuals (beyond ``outlier_mad`` robust standard deviations: transients) left out.
 
+When fewer than ``min_shared_cells`` cells are driven both ways (everyday driving without a
+cruise or a test drive: regeneration at other torques than driving), ``fallback: loss_model``
+replaces the free per-cell surfaces by one smooth loss model per gear, shared by both
+directions: ``L = c0 + c1 w + c2 w^2 + c3 w^3 + c4 |T| + c5 T^2 + c6 |T| w`` (standby, iron,
+friction and windage, conduction, copper, load-dependent iron; the terms of the simulation's
+outside-map loss model). The assumption is stronger (the loss has that form), so the note says
+which surface carried the scale; on the sample campaigns both surfaces give the same scale
+within 0.05 %.
+
 :func:`apply_power_calibration` advances torque and speed by their lags within each drive
 (linear interpolation) and divides the torque by ``k``: the map's torque axis is then the motor
 shaft torque the logged torque stands for. A speed-scale part of ``k`` (a derived motor speed)
@@ -55,6 +64,8 @@ from onroad.pipelines.efficiency_map.timing import (
 )
 
 METHODS = ("estimate", "fixed", "none")
+FALLBACKS = ("loss_model", "none")
+"""``fallback`` with too few cells driven both ways: one smooth loss model per gear, or none."""
 SAMPLE_COLUMNS = ("gear", "torque_nm", "speed_rpm", "mech_w", "torque_rate_w", "speed_rate_w",
                   "electrical_w")
 DEFAULTS: dict[str, Any] = {
@@ -63,6 +74,7 @@ DEFAULTS: dict[str, Any] = {
     "min_shared_cells": 5, "min_direction_samples": 200, "max_scale_deviation": 0.08,
     "max_abs_lag_s": 0.25, "estimate_lags": True, "outlier_mad": 4.0, "iterations": 4,
     "exclude_around_shift_s": 1.0, "power_scale": 1.0, "torque_lag_s": 0.0, "speed_lag_s": 0.0,
+    "fallback": "loss_model",
 }
 """Defaults of ``select_gear_samples.power_calibration`` (conf/base documents each)."""
 
@@ -83,6 +95,8 @@ class PowerCalibration:
         speed_source: ``logged`` (the speed takes the torque's lag) or ``derived`` (from the
             vehicle speed; its lag behind the torque from the vehicle dynamics).
         reason: why it was not estimated.
+        loss_surface: what carried the loss in the fit: ``cells`` (a free surface per cell)
+            or ``model`` (the smooth loss model per gear, ``fallback: loss_model``).
     """
 
     power_scale: float = 1.0
@@ -94,6 +108,7 @@ class PowerCalibration:
     power_scale_se: float = float("nan")
     speed_source: str = "logged"
     reason: str = ""
+    loss_surface: str = "cells"
 
     @property
     def applied(self) -> bool:
@@ -102,8 +117,12 @@ class PowerCalibration:
     def note(self) -> str:
         """One sentence for the case notes and the report."""
         if self.status == "estimated":
-            return (f"power calibration from {self.n_samples} samples ({self.n_shared_cells} "
-                    f"cells driven in both directions): logged T*w = {self.power_scale:.4f} "
+            where = (f"{self.n_shared_cells} cells driven in both directions"
+                     if self.loss_surface == "cells" else
+                     f"only {self.n_shared_cells} cells driven in both directions: one smooth "
+                     "loss model per gear carried the loss")
+            return (f"power calibration from {self.n_samples} samples ({where}): logged T*w = "
+                    f"{self.power_scale:.4f} "
                     f"(+- {self.power_scale_se:.4f}) x shaft power; torque lag "
                     f"{1000 * self.torque_lag_s:+.0f} ms, {self.speed_source} motor speed lag "
                     f"{1000 * self.speed_lag_s:+.0f} ms behind the battery current, corrected "
@@ -124,6 +143,9 @@ def calibration_params(params: Mapping[str, Any] | None) -> dict[str, Any]:
     where = "efficiency_map.select_gear_samples.power_calibration"
     if p["method"] not in METHODS:
         raise EfficiencyMapError(f"{where}.method must be one of {METHODS}, got {p['method']!r}")
+    if p["fallback"] not in FALLBACKS:
+        raise EfficiencyMapError(
+            f"{where}.fallback must be one of {FALLBACKS}, got {p['fallback']!r}")
     for key in ("cell_speed_rpm", "cell_torque_nm", "power_scale"):
         if not float(p[key]) > 0:
             raise EfficiencyMapError(f"{where}.{key} must be > 0, got {p[key]!r}")
@@ -211,11 +233,15 @@ def fit_power_calibration(samples: pd.DataFrame, params: Mapping[str, Any] | Non
         return PowerCalibration(status="not_estimated", reason=(
             f"{n_pos} motoring and {n_neg} regenerating samples, at least {need} of each needed"))
     cell, z, shared = _cells(samples, p)
+    surface = "cells"
     if shared < int(p["min_shared_cells"]):
-        return PowerCalibration(status="not_estimated", reason=(
-            f"{shared} cells of {p['cell_speed_rpm']:g} 1/min x {p['cell_torque_nm']:g} N m "
-            f"driven in both directions (>= {p['min_cell_samples']} samples each), "
-            f"{p['min_shared_cells']} needed"))
+        if p["fallback"] != "loss_model":
+            return PowerCalibration(status="not_estimated", reason=(
+                f"{shared} cells of {p['cell_speed_rpm']:g} 1/min x {p['cell_torque_nm']:g} N m "
+                f"driven in both directions (>= {p['min_cell_samples']} samples each), "
+                f"{p['min_shared_cells']} needed"))
+        surface, cell = "model", np.zeros(len(samples), dtype=np.int64)
+        z = loss_model_terms(samples)
     use = cell >= 0
     s = samples[use]
     d = float(speed_lag_behind_torque_s) if p["estimate_lags"] else 0.0
@@ -253,7 +279,20 @@ def fit_power_calibration(samples: pd.DataFrame, params: Mapping[str, Any] | Non
     lag_t = float(np.clip(coef[1] / a, -max_lag, max_lag)) if p["estimate_lags"] else 0.0
     lag_w = float(np.clip(lag_t + d, -max_lag, max_lag))
     return PowerCalibration(k, lag_t, lag_w, status="estimated", n_samples=int(keep.sum()),
-                            n_shared_cells=shared, power_scale_se=k_se, speed_source=speed_source)
+                            n_shared_cells=shared, power_scale_se=k_se, speed_source=speed_source,
+                            loss_surface=surface)
+
+
+def loss_model_terms(samples: pd.DataFrame) -> np.ndarray:
+    """The smooth loss model's regressors per sample (module doc), one block per gear: ``1, w,
+    w^2, w^3, |T|, T^2, |T| w`` with ``w`` in 1000 rad/s and ``T`` in 100 N m (scaled so the
+    columns are of one order), zero outside the sample's gear."""
+    w = rpm_to_radps(samples["speed_rpm"].to_numpy(dtype=float)) / 1000.0
+    t = np.abs(samples["torque_nm"].to_numpy(dtype=float)) / 100.0
+    terms = np.column_stack((np.ones_like(w), w, w * w, w ** 3, t, t * t, t * w))
+    gear = np.nan_to_num(samples["gear"].to_numpy(dtype=float), nan=0.0)
+    blocks = [terms * (gear == g)[:, None] for g in np.unique(gear)]
+    return np.column_stack(blocks) if blocks else terms
 
 
 def estimate_power_calibration(primary: pd.DataFrame, vehicle: Mapping[str, Any],

@@ -21,6 +21,7 @@ class PowerCalibration(StageParams):
     cell_torque_nm: float | None = None
     min_cell_samples: int | None = None
     min_shared_cells: int | None = None
+    fallback: str | None = None
     min_direction_samples: int | None = None
     estimate_lags: bool | None = None
     max_abs_lag_s: float | None = None
