@@ -32,7 +32,7 @@ directions: ``L = c0 + c1 w + c2 w^2 + c3 w^3 + c4 |T| + c5 T^2 + c6 |T| w`` (st
 friction and windage, conduction, copper, load-dependent iron; the terms of the simulation's
 outside-map loss model). The assumption is stronger (the loss has that form), so the note says
 which surface carried the scale; on the sample campaigns both surfaces give the same scale
-within 0.05 %.
+within 0.11 % (seven campaigns).
 
 :func:`apply_power_calibration` advances torque and speed by their lags within each drive
 (linear interpolation) and divides the torque by ``k``: the map's torque axis is then the motor
