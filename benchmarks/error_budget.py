@@ -42,6 +42,8 @@ import pandas as pd
 
 PROJECT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(PROJECT / "src"))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from truth_cycles import project_context  # noqa: E402
 
 G_MPS2 = 9.80665
 TRACE_COLUMNS = ("rolling_force_n", "aero_force_n", "cornering_drag_n", "grade_rad", "speed_kmh",
@@ -54,22 +56,16 @@ FORCE_STAGE = {"coastdown": "compute_force", "constant_speed": "compute_traction
 
 def load_project(run: Path) -> tuple[dict, dict]:
     """The run's inputs (``primary``, ``vehicle``, ``drives_meta``) and parameters."""
-    from kedro.framework.session import KedroSession
-    from kedro.framework.startup import bootstrap_project
-
     os.environ.setdefault("KEDRO_DISABLE_TELEMETRY", "true")
-    bootstrap_project(run / "project")
-    with KedroSession.create(project_path=run / "project",
-                             runtime_params={"raw_dir": str(run / "campaign")}) as session:
-        ctx = session.load_context()
+    with project_context(run / "project", run / "campaign") as ctx:
         inputs = {k: ctx.catalog.load(k) for k in ("drives_primary", "vehicle", "drives_meta")}
         return inputs, ctx.params
 
 
-def truth_at(samples: pd.DataFrame, run: Path) -> pd.DataFrame:
-    """Truth-trace columns (``TRACE_COLUMNS``) and the drive's day factors at every sample (the
-    trace row at or after the sample's time), index aligned with ``samples``."""
-    truth = json.loads((run / "truth" / "truth.json").read_text())
+def truth_at(samples: pd.DataFrame, run: Path, truth: dict) -> pd.DataFrame:
+    """Truth-trace columns (``TRACE_COLUMNS``) and the drive's day factors (``truth``: the run's
+    truth.json) at every sample (the trace row at or after the sample's time), index aligned
+    with ``samples``."""
     parts = []
     for drive, g in samples.groupby(samples["drive"].astype(str), sort=False):
         trace = pd.read_parquet(run / "truth" / "traces" / f"{drive}.parquet")
@@ -118,9 +114,8 @@ def sample_parts(method: str, samples: pd.DataFrame, t: pd.DataFrame, day: pd.Da
         true_t = t["motor_torque_nm"].to_numpy(float)
         assumed = np.abs(true_t) * (1.0 - eta) + drag
         parts["drivetrain_n"] = (t["drivetrain_loss_torque_nm"].to_numpy(float) - assumed) * ratio
-        zero = samples["drive"].astype(str).map(torque_zero_nm or {}).fillna(0.0).to_numpy(float)
-        if str(tp.get("torque_zero", "none")) == "none":
-            zero = np.zeros(len(samples))
+        zeros = {} if str(tp.get("torque_zero", "none")) == "none" else (torque_zero_nm or {})
+        zero = samples["drive"].astype(str).map(zeros).fillna(0.0).to_numpy(float)
         logged = samples["motor_torque_nm"].to_numpy(float) - zero
         parts["torque_n"] = (logged - true_t) * ratio * eta
     return parts
@@ -167,12 +162,12 @@ def budget(run: Path, method: str, case: str, inputs: dict, all_params: dict) ->
     extras = {"vehicle": vehicle, "drives_meta": inputs["drives_meta"]}
     data = CHAIN.run(inputs["drives_primary"], params, extras, upto=FORCE_STAGE[method])
     s = data.samples
-    truth = json.loads((run / "truth" / "truth.json").read_text())["road_load_reference"]
-    t = truth_at(s, run)
+    truth_json = json.loads((run / "truth" / "truth.json").read_text())
+    truth = truth_json["road_load_reference"]
+    t = truth_at(s, run, truth_json)
     day = day_road_load(t, truth, case)
     parts = sample_parts(method, s, t, day, params, vehicle,
                          data.extra.get("neutral_torque_nm", {}))
-    measured = (s["road_force_n"] if method == "constant_speed" else None)
     if method == "coastdown":
         if params.get("bin_by_speed", {}).get("transform", "speed_bins") != "speed_bins":
             raise SystemExit("error_budget: coastdown cases need transform: speed_bins")
@@ -184,7 +179,7 @@ def budget(run: Path, method: str, case: str, inputs: dict, all_params: dict) ->
         speed, weight = c["speed_kmh"].to_numpy(float), c["n_samples"].to_numpy(float)
     else:
         p_c = parts.reset_index(drop=True)
-        deviation = measured.to_numpy(float) - day.sum(axis=1).to_numpy(float)
+        deviation = s["road_force_n"].to_numpy(float) - day.sum(axis=1).to_numpy(float)
         speed, weight = s["speed_can_kmh"].to_numpy(float), np.ones(len(s))
     table = pd.DataFrame(p_c).assign(deviation_n=deviation)
     table["rest_n"] = table["deviation_n"] - table[list(PARTS[method])].sum(axis=1)

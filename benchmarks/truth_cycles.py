@@ -18,6 +18,7 @@ Benchmark helper (Kedro-aware); the plain scoring lives in :mod:`onroad.sample.s
 from __future__ import annotations
 
 import math
+from contextlib import contextmanager
 from pathlib import Path
 
 import pandas as pd
@@ -27,21 +28,29 @@ NODES = ("collect_estimated_parameters", "choose_runs", "load_cycles", "simulate
 S = "cycle_simulation"
 
 
+@contextmanager
+def project_context(project: Path, campaign: Path):
+    """The Kedro context of a finished accuracy run's project copy, reading ``campaign``."""
+    from kedro.framework.session import KedroSession
+    from kedro.framework.startup import bootstrap_project
+
+    bootstrap_project(project)
+    with KedroSession.create(project_path=project,
+                             runtime_params={"raw_dir": str(campaign)}) as session:
+        yield session.load_context()
+
+
 def truth_cycle_scores(project: Path, campaign: Path, truth) -> dict[str, float]:
     """The two figures above for the finished run in ``project`` (NaN when not computable)."""
     from kedro.framework.project import pipelines
-    from kedro.framework.session import KedroSession
-    from kedro.framework.startup import bootstrap_project
     from kedro.io import MemoryDataset
     from kedro.runner import SequentialRunner
 
     from onroad.sample.scoring import true_reference_road_load
 
     nan = {"cycle_energy_vs_true_road_load_pct": math.nan, "cycle_energy_lab_vs_true_pct": math.nan}
-    bootstrap_project(project)
-    with KedroSession.create(project_path=project,
-                             runtime_params={"raw_dir": str(campaign)}) as session:
-        catalog = session.load_context().catalog
+    with project_context(project, campaign) as ctx:
+        catalog = ctx.catalog
         reference = catalog.load("campaign_reference")
         if not reference or not reference.get("road_load"):
             return nan

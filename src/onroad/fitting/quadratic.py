@@ -76,6 +76,24 @@ def _solve(v: np.ndarray, f: np.ndarray, w: np.ndarray | None, nonnegative: bool
     return solve_scaled(design, rhs, nonnegative)
 
 
+def outlier_inliers(v: np.ndarray, resid: np.ndarray, use: np.ndarray, threshold_std: float,
+                    need: int, min_speeds: int) -> np.ndarray | None:
+    """The seed's outlier rule: the ``use`` points within ``threshold_std`` standard deviations
+    of the residuals (``resid`` of a first fit, N, over all points). None when nothing is to be
+    dropped or too few points (< ``need``) or distinct speeds (< ``min_speeds``) would remain:
+    then the first fit stands. Raises :class:`QuadraticFitError` for a threshold <= 0."""
+    thr = float(threshold_std)
+    if thr <= 0:
+        raise QuadraticFitError(f"outlier_threshold_std must be > 0 or None, got {thr}")
+    sd = float(np.std(resid[use]))
+    if not sd > 0:
+        return None
+    keep = use & (np.abs(resid) <= thr * sd)
+    if keep.sum() == use.sum() or keep.sum() < need or np.unique(v[keep]).size < min_speeds:
+        return None
+    return keep
+
+
 def fit_quadratic(
     speed_kmh,
     force_n,
@@ -111,17 +129,12 @@ def fit_quadratic(
     coef = _solve(v[use], f[use], None if w is None else w[use], nonnegative)
     n_out = 0
     if outlier_threshold_std is not None:
-        thr = float(outlier_threshold_std)
-        if thr <= 0:
-            raise QuadraticFitError(f"outlier_threshold_std must be > 0 or None, got {thr}")
         resid = f - (coef[0] + coef[1] * v + coef[2] * v * v)
-        sd = float(np.std(resid[use]))
-        if sd > 0:
-            keep = use & (np.abs(resid) <= thr * sd)
-            if keep.sum() >= need and np.unique(v[keep]).size >= MIN_POINTS_QUADRATIC:
-                n_out = int(use.sum() - keep.sum())
-                use = keep
-                coef = _solve(v[use], f[use], None if w is None else w[use], nonnegative)
+        keep = outlier_inliers(v, resid, use, outlier_threshold_std, need, MIN_POINTS_QUADRATIC)
+        if keep is not None:
+            n_out = int(use.sum() - keep.sum())
+            use = keep
+            coef = _solve(v[use], f[use], None if w is None else w[use], nonnegative)
     resid = f[use] - (coef[0] + coef[1] * v[use] + coef[2] * v[use] ** 2)
     return QuadraticFit(
         f0_n=float(coef[0]),

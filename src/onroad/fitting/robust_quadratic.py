@@ -24,6 +24,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 from onroad.fitting.quadratic import (
     MIN_POINTS_QUADRATIC,
+    outlier_inliers,
     QuadraticFit,
     QuadraticFitError,
     solve_scaled,
@@ -159,16 +160,11 @@ def fit_quadratic_robust(
     )
     if outlier_threshold_std is None:
         return fit
-    thr = float(outlier_threshold_std)
-    if thr <= 0:
-        raise QuadraticFitError(f"outlier_threshold_std must be > 0 or None, got {thr}")
-    sd = float(np.std(resid))
-    keep = use.copy()
-    keep[use] = np.abs(resid) <= thr * sd
-    n_drop = int(use.sum() - keep.sum())
-    if sd <= 0 or n_drop == 0 or keep.sum() < need or np.unique(v[keep]).size < max(1, need_speeds):
+    keep = outlier_inliers(v, f - fit.force_n(v), use, outlier_threshold_std, need,
+                           max(1, need_speeds))
+    if keep is None:
         return fit
     refit = fit_quadratic_robust(
         v, np.where(keep, f, np.nan), v_min_kmh, v_max_kmh, w, prior, huber_k, nonnegative,
         min_points, min_scale_n, max_iterations)
-    return replace(refit, n_outliers=refit.n_outliers + n_drop)
+    return replace(refit, n_outliers=refit.n_outliers + int(use.sum() - keep.sum()))

@@ -98,6 +98,7 @@ def fit_points(points: pd.DataFrame, params: Mapping[str, Any], label: str,
     :class:`InsufficientPointsError` carrying ``funnel`` (the case is not estimated)."""
     lo, hi = require(params, "speed_range_kmh", "fit_road_load")
     thr = params.get("outlier_threshold_std")
+    thr = None if thr in (None, "none", "None") else float(thr)
     weighting = str(params.get("weighting", "none"))
     if weighting not in ("none", "duration"):
         raise RoadLoadParameterError(f"fit_road_load.weighting must be none or duration, got {weighting!r}")
@@ -117,11 +118,10 @@ def fit_points(points: pd.DataFrame, params: Mapping[str, Any], label: str,
                 huber_k=float(params.get("huber_k", 1.345)) if robust == "huber" else None,
                 nonnegative=bool(params.get("nonnegative", False)),
                 min_points=int(params.get("min_points", 3)),
-                outlier_threshold_std=(None if robust == "huber" or thr in (None, "none", "None")
-                                       else float(thr)))
+                outlier_threshold_std=None if robust == "huber" else thr)
         return fit_quadratic(
             v, f, v_min_kmh=lo, v_max_kmh=hi,
-            outlier_threshold_std=None if thr in (None, "none", "None") else float(thr),
+            outlier_threshold_std=thr,
             nonnegative=bool(params.get("nonnegative", False)),
             weights=weights,
             min_points=int(params.get("min_points", 3)),

@@ -61,7 +61,9 @@ class LossModelError(ValueError):
     """Bad loss-model settings (unknown term, weighting, pool or residual)."""
 
 
-def _basis(terms: Sequence[str], omega: np.ndarray, torque_abs: np.ndarray) -> np.ndarray:
+def loss_basis(terms: Sequence[str], omega: np.ndarray, torque_abs: np.ndarray) -> np.ndarray:
+    """The loss model's regressors (:data:`TERMS`) at motor speeds ``omega`` and torque
+    magnitudes ``torque_abs``, one column per term (in the units the arguments come in)."""
     cols = {
         "const": np.ones_like(omega), "w": omega, "ww": omega ** 2, "www": omega ** 3,
         "t": torque_abs, "tt": torque_abs ** 2, "tw": torque_abs * omega,
@@ -103,7 +105,7 @@ class LossModel:
         w = rpm_to_radps(np.abs(np.asarray(motor_speed_rpm, dtype=float)))
         tq = np.abs(np.asarray(motor_torque_nm, dtype=float))
         w, tq = np.broadcast_arrays(w, tq)
-        return _basis(self.terms, w.ravel(), tq.ravel()) @ np.asarray(self.coefficients)
+        return loss_basis(self.terms, w.ravel(), tq.ravel()) @ np.asarray(self.coefficients)
 
 
 def settings(block: Mapping[str, Any] | None) -> dict[str, Any]:
@@ -137,7 +139,7 @@ def fit_loss_model(lookups: Sequence[EfficiencyLookup], block: Mapping[str, Any]
     if s.size < max(int(cfg["min_nodes"]), len(cfg["terms"]) + 1):
         return None
     terms = tuple(cfg["terms"])
-    a = _basis(terms, rpm_to_radps(s), np.abs(t))
+    a = loss_basis(terms, rpm_to_radps(s), np.abs(t))
     w = (1.0 / (np.abs(loss) + float(cfg["relative_floor_w"]))
          if cfg["weighting"] == "relative" else np.ones_like(loss))
     scale = np.abs(a).max(axis=0)

@@ -55,6 +55,7 @@ import numpy as np
 import pandas as pd
 
 from onroad.physics.units import rpm_to_radps
+from onroad.simulation.loss_model import TERMS, loss_basis
 from onroad.pipelines.efficiency_map.selection import near_shift, rate_per_s
 from onroad.pipelines.efficiency_map.state import EfficiencyMapError
 from onroad.pipelines.efficiency_map.timing import (
@@ -284,12 +285,13 @@ def fit_power_calibration(samples: pd.DataFrame, params: Mapping[str, Any] | Non
 
 
 def loss_model_terms(samples: pd.DataFrame) -> np.ndarray:
-    """The smooth loss model's regressors per sample (module doc), one block per gear: ``1, w,
-    w^2, w^3, |T|, T^2, |T| w`` with ``w`` in 1000 rad/s and ``T`` in 100 N m (scaled so the
-    columns are of one order), zero outside the sample's gear."""
+    """The smooth loss model's regressors per sample (module doc): the simulation's loss-model
+    terms (:func:`onroad.simulation.loss_model.loss_basis`) with ``w`` in 1000 rad/s and ``T``
+    in 100 N m (scaled so the columns are of one order), one block per gear, zero outside the
+    sample's gear."""
     w = rpm_to_radps(samples["speed_rpm"].to_numpy(dtype=float)) / 1000.0
     t = np.abs(samples["torque_nm"].to_numpy(dtype=float)) / 100.0
-    terms = np.column_stack((np.ones_like(w), w, w * w, w ** 3, t, t * t, t * w))
+    terms = loss_basis(TERMS, w, t)
     gear = np.nan_to_num(samples["gear"].to_numpy(dtype=float), nan=0.0)
     blocks = [terms * (gear == g)[:, None] for g in np.unique(gear)]
     return np.column_stack(blocks) if blocks else terms
