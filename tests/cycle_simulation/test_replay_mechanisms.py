@@ -117,6 +117,49 @@ def test_a_wrong_road_load_is_detected_not_absorbed(simulation_params, replay_pa
     assert hidden["error_pct"].abs().max() < 2.0
 
 
+@pytest.mark.parametrize("gain", [1.03, 0.97])
+def test_the_logged_torque_goes_through_the_maps_on_their_shaft_torque_axis(
+        simulation_params, replay_params, gain):
+    """The torque signal reads ``gain`` x the shaft torque. The maps are on the shaft torque
+    (the efficiency-map pipeline divides by its power calibration ``k``). Fed the logged torque
+    as it is, the replay's map term shows the gain (~ +-2.5 % of the energy) and the drivetrain
+    fit's torque gain takes it up; with the maps' calibration record, the logged torque is
+    divided by the same ``k``: the map term and the error vanish, and the fitted gain loses the
+    signal's part."""
+    primary = synthetic_primary(6, gearbox=(0.98, 0.6), torque_gain=gain)
+    replay = {**replay_params, "drivetrain_loss": "estimate"}
+    _, raw, _, _ = _replay(primary, simulation_params, replay)
+    assert (np.sign(gain - 1.0) * raw["error_efficiency_map_pct"] > 1.5).all()
+    assert (raw["power_scale"] == 1.0).all()
+    est = estimated_parameters()
+    est["power_calibration"] = {
+        (g, d): {"applied": True, "status": "estimated", "power_scale": gain}
+        for g in (1, 2) for d in ("motoring", "regen")}
+    _, cal, _, _ = _replay(primary, simulation_params, replay, est)
+    assert cal["error_efficiency_map_pct"].abs().max() < 0.5
+    assert cal["error_pct"].abs().max() < 1.0
+    # the fit keeps what is the drivetrain's (its 0.98 mesh efficiency), not the signal's gain
+    assert np.allclose(cal["torque_gain"], raw["torque_gain"] / gain, rtol=0.005)
+    assert np.allclose(cal["power_scale"], gain)
+
+
+def test_the_power_scale_comes_from_the_map_cases_that_applied_one():
+    from onroad.simulation.shaft_torque import campaign_power_scale, on_shaft_torque_axis
+
+    k, note = campaign_power_scale({})
+    assert k == 1.0 and "as it is" in note
+    k, note = campaign_power_scale({(1, "regen"): {"applied": True, "power_scale": 0.99},
+                                    (2, "motoring"): {"applied": True, "power_scale": 0.98},
+                                    (1, "motoring"): {"applied": False, "power_scale": 1.2}})
+    assert k == 0.98 and "gear2_motoring" in note and "0.9800, 0.9900" in note
+    frame = pd.DataFrame({"motor_torque_nm": [98.0, -49.0]})
+    assert on_shaft_torque_axis(frame, 0.98)["motor_torque_nm"].tolist() == pytest.approx(
+        [100.0, -50.0])
+    assert frame["motor_torque_nm"].tolist() == [98.0, -49.0]  # the input is not changed
+    with pytest.raises(ValueError, match="power_scale must be > 0"):
+        on_shaft_torque_axis(frame, -1.0)
+
+
 def test_contract_columns_and_the_headline(simulation_params, replay_params):
     primary = synthetic_primary(3)
     primary.loc[primary["drive"] == "drive_002", "altitude_m"] = np.nan

@@ -43,6 +43,7 @@ from onroad.simulation.parameter_sets import MissingParameterError, build_setup
 from onroad.simulation.powertrain import simulate
 from onroad.simulation.replay import estimate_idle_power_w, replay_drive, summarise_replay
 from onroad.simulation.replay_intervals import DriveIntervals, ReplayError, prepare_drive
+from onroad.simulation.shaft_torque import campaign_power_scale, on_shaft_torque_axis
 from onroad.simulation.vehicle_setup import VehicleSetup
 
 log = logging.getLogger(__name__)
@@ -184,6 +185,9 @@ def replay_drives(
     drive replayed (:func:`_replay_rows`) and the tables (:func:`_tables`).
     """
     empty_blend = pd.DataFrame(columns=list(BLEND_TABLE_COLUMNS))
+    power_scale, scale_note = campaign_power_scale(estimated.get("power_calibration") or {})
+    log.info("replay: %s", scale_note)
+    drives_primary = on_shaft_torque_axis(drives_primary, power_scale)
     regen, regen_note = regen_limit(dict(replay.get("regeneration") or {}), vehicle, campaign_cases)
     sim = _replay_simulation(simulation, replay, regen, drives_primary)
     setups = _setups(runs, vehicle, sim)
@@ -197,7 +201,8 @@ def replay_drives(
     fixed = {k: vehicle.get(k) for k in ("gearbox_efficiency", "gearbox_drag_nm")}
     regs = {d: loss_regressors(p, setups[r], opts) for d, (p, r) in prepared.items()}
     fits = _fold_fits(prepared, setups, regs, replay, fixed, opts)
-    settings = {"idle_power_w": sim["idle_power_w"], "regen_max_power_w": regen.get("max_power_w"),
+    settings = {"idle_power_w": sim["idle_power_w"], "power_scale": power_scale,
+                "regen_max_power_w": regen.get("max_power_w"),
                 "regen_limit_source": regen_note}
     rows = _replay_rows(prepared, setups, fits, notes, settings,
                         dict(replay.get("recuperation") or {}))

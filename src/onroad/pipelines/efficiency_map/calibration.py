@@ -344,3 +344,15 @@ def apply_power_calibration(primary: pd.DataFrame, cal: PowerCalibration) -> pd.
     out["motor_speed_rpm"] = _shifted(out["motor_speed_rpm"].to_numpy(dtype=float), t, codes,
                                       cal.speed_lag_s)
     return out
+
+
+def calibration_record(cal: PowerCalibration) -> dict[str, Any]:
+    """The calibration a map was built with as a JSON-ready dict (the map case's status record
+    carries it, so that the consumers of the map put the logged torque on the map's torque axis:
+    :func:`onroad.simulation.shaft_torque.campaign_power_scale`). NaN becomes None."""
+    se = float(cal.power_scale_se)
+    return {"status": cal.status, "applied": cal.applied, "power_scale": float(cal.power_scale),
+            "power_scale_se": se if np.isfinite(se) else None,
+            "torque_lag_s": float(cal.torque_lag_s), "speed_lag_s": float(cal.speed_lag_s),
+            "speed_source": cal.speed_source, "loss_surface": cal.loss_surface,
+            "n_shared_cells": int(cal.n_shared_cells), "note": cal.note()}
