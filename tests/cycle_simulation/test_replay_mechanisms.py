@@ -141,6 +141,11 @@ def test_the_logged_torque_goes_through_the_maps_on_their_shaft_torque_axis(
     # the fit keeps what is the drivetrain's (its 0.98 mesh efficiency), not the signal's gain
     assert np.allclose(cal["torque_gain"], raw["torque_gain"] / gain, rtol=0.005)
     assert np.allclose(cal["power_scale"], gain)
+    # both sides of the logged shaft energy are on the shaft axis (kWh; regenerating negative)
+    assert (cal["measured_mech_negative_kwh"] < -0.05).all()
+    for side in ("positive", "negative"):
+        assert np.allclose(cal[f"measured_mech_{side}_kwh"],
+                           raw[f"measured_mech_{side}_kwh"] / gain, rtol=1e-9)
 
 
 def test_the_power_scale_comes_from_the_map_cases_that_applied_one():

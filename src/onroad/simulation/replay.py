@@ -94,6 +94,10 @@ def replay_drive(prepared: DriveIntervals, setup: VehicleSetup,
             np.sum(np.maximum(sim_gear.series["mechanical_power_w"], 0) * dt) / J_PER_KWH
         ),
         "measured_mech_positive_kwh": float(np.sum(np.maximum(p_mech_meas, 0) * dt) / J_PER_KWH),
+        "simulated_mech_negative_kwh": float(
+            np.sum(np.minimum(sim_gear.series["mechanical_power_w"], 0) * dt) / J_PER_KWH
+        ),
+        "measured_mech_negative_kwh": float(np.sum(np.minimum(p_mech_meas, 0) * dt) / J_PER_KWH),
         "gear_agreement_pct": float(np.mean(gear_sim == p.gear) * 100.0) if dt.size else np.nan,
         "n_samples": p.n_samples,
         "n_gap_samples_skipped": p.n_gap_samples,
