@@ -44,6 +44,7 @@ PROJECT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(PROJECT / "src"))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from truth_cycles import project_context  # noqa: E402
+from onroad.simulation.shaft_torque import power_scale_of  # noqa: E402
 
 G_MPS2 = 9.80665
 TRACE_COLUMNS = ("rolling_force_n", "aero_force_n", "cornering_drag_n", "grade_rad", "speed_kmh",
@@ -55,10 +56,13 @@ FORCE_STAGE = {"coastdown": "compute_force", "constant_speed": "compute_traction
 
 
 def load_project(run: Path) -> tuple[dict, dict]:
-    """The run's inputs (``primary``, ``vehicle``, ``drives_meta``) and parameters."""
+    """The run's inputs (``primary``, ``vehicle``, ``drives_meta``, ``power_calibration``: {}
+    for a run made before it existed) and parameters."""
     os.environ.setdefault("KEDRO_DISABLE_TELEMETRY", "true")
     with project_context(run / "project", run / "campaign") as ctx:
         inputs = {k: ctx.catalog.load(k) for k in ("drives_primary", "vehicle", "drives_meta")}
+        inputs["power_calibration"] = (ctx.catalog.load("power_calibration")
+                                       if ctx.catalog.exists("power_calibration") else {})
         return inputs, ctx.params
 
 
@@ -92,9 +96,11 @@ def day_road_load(t: pd.DataFrame, reference: dict, case: str) -> pd.DataFrame:
 
 
 def sample_parts(method: str, samples: pd.DataFrame, t: pd.DataFrame, day: pd.DataFrame,
-                 params: dict, vehicle: dict, torque_zero_nm: dict | None = None) -> pd.DataFrame:
+                 params: dict, vehicle: dict, torque_zero_nm: dict | None = None,
+                 power_calibration: dict | None = None) -> pd.DataFrame:
     """The parts of the module docstring per sample, N (``torque_zero_nm``: the chain's torque
-    zero offset per drive, subtracted from the logged torque as the chain does)."""
+    zero offset per drive, subtracted from the logged torque as the chain does; the torque then
+    divided by the campaign's calibration where the chain does, ``torque_gain: calibration``)."""
     climb_true = t["actual_mass_kg"] * G_MPS2 * np.sin(t["grade_rad"].astype(float))
     if method == "coastdown":
         # the chain removed the grade through the pitch-corrected speed: its climbing force
@@ -117,6 +123,8 @@ def sample_parts(method: str, samples: pd.DataFrame, t: pd.DataFrame, day: pd.Da
         zeros = {} if str(tp.get("torque_zero", "none")) == "none" else (torque_zero_nm or {})
         zero = samples["drive"].astype(str).map(zeros).fillna(0.0).to_numpy(float)
         logged = samples["motor_torque_nm"].to_numpy(float) - zero
+        if str(tp.get("torque_gain", "none")) == "calibration":
+            logged = logged / power_scale_of(power_calibration, torque_only=True)[0]
         parts["torque_n"] = (logged - true_t) * ratio * eta
     return parts
 
@@ -159,7 +167,8 @@ def budget(run: Path, method: str, case: str, inputs: dict, all_params: dict) ->
         from onroad.pipelines.rlc_constant_speed.nodes import CHAIN
     params = all_params[f"rlc_{method}"][case]
     vehicle = inputs["vehicle"]
-    extras = {"vehicle": vehicle, "drives_meta": inputs["drives_meta"]}
+    extras = {"vehicle": vehicle, "drives_meta": inputs["drives_meta"],
+              "power_calibration": inputs["power_calibration"]}
     data = CHAIN.run(inputs["drives_primary"], params, extras, upto=FORCE_STAGE[method])
     s = data.samples
     truth_json = json.loads((run / "truth" / "truth.json").read_text())
@@ -167,7 +176,7 @@ def budget(run: Path, method: str, case: str, inputs: dict, all_params: dict) ->
     t = truth_at(s, run, truth_json)
     day = day_road_load(t, truth, case)
     parts = sample_parts(method, s, t, day, params, vehicle,
-                         data.extra.get("neutral_torque_nm", {}))
+                         data.extra.get("neutral_torque_nm", {}), inputs["power_calibration"])
     if method == "coastdown":
         if params.get("bin_by_speed", {}).get("transform", "speed_bins") != "speed_bins":
             raise SystemExit("error_budget: coastdown cases need transform: speed_bins")

@@ -76,3 +76,15 @@ efficiency_map_comparison:
   filepath: data/08_reporting/efficiency_map/{case}_{kind}.html
   versioned: true
   metadata: {kedro-viz: {layer: reporting}}
+
+# --- the campaign's torque-signal calibration, a property of the logger like its clock offsets
+# (one node, shared by the consumers of the logged torque outside the maps: the constant-speed
+# road load and the drive replay; docs/efficiency_map.md "Power calibration")
+power_calibration:
+  type: json.JSONDataset
+  filepath: data/03_primary/power_calibration.json
+  versioned: true
+  save_args: {indent: 2}
+  metadata:
+    kedro-viz:
+      layer: primary

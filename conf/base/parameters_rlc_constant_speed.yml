@@ -35,6 +35,8 @@ rlc_constant_speed:
       torque_zero: neutral_median   # torque zero offset from the drive's neutral samples | none (= seed)
       gearbox_efficiency: 0.98      # ASSUMED load-dependent (mesh) efficiency of the reducer (1.0 = seed)
       gearbox_drag_torque_nm: 0.3   # ASSUMED spin loss at the motor shaft, N m (~190 W at 6000 rpm; 0 = seed)
+      torque_gain: calibration      # divide the torque by the campaign's power calibration (the torque
+                                    # signal's gain from the battery power, docs/efficiency_map.md) | none (= seed)
     aggregate_segments:
       speed_signal: gnss            # gnss (no rolling-radius bias; CAN where missing) | can
       pair_opposite_directions: true  # average out-and-back segments at one speed (wind cancels); false = seed

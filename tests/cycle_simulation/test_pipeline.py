@@ -93,6 +93,9 @@ def _catalog(tmp_path, n_gears=2, reference=True, estimated=None, params_patch=N
     }
     flat: dict = {}
     _flatten("cycle_simulation", params, flat)
+    # the campaign's power calibration (its node is part of the pipeline): the production block
+    flat["efficiency_map.defaults.select_gear_samples"] = copy.deepcopy(
+        project_parameters()["efficiency_map"]["defaults"]["select_gear_samples"])
     out = tmp_path / "out"
     catalog = DataCatalog({
         "cycle_simulation.cycle_files": PartitionedDataset(

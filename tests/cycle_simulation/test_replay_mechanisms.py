@@ -16,9 +16,10 @@ from onroad.simulation.blending import RegenBlend
 LIFTOFFS = (0.0, 300.0, 1100.0)
 
 
-def _replay(primary, sim, replay, est=None, meta=None):
+def _replay(primary, sim, replay, est=None, meta=None, calibration=None):
     est = est if est is not None else estimated_parameters()
-    return replay_drives(primary, make_vehicle(2), est, runs(est), sim, replay, drives_meta=meta)
+    return replay_drives(primary, make_vehicle(2), est, runs(est), sim, replay, drives_meta=meta,
+                         power_calibration=calibration)
 
 
 def _stats(summary: pd.DataFrame) -> dict:
@@ -131,11 +132,8 @@ def test_the_logged_torque_goes_through_the_maps_on_their_shaft_torque_axis(
     _, raw, _, _ = _replay(primary, simulation_params, replay)
     assert (np.sign(gain - 1.0) * raw["error_efficiency_map_pct"] > 1.5).all()
     assert (raw["power_scale"] == 1.0).all()
-    est = estimated_parameters()
-    est["power_calibration"] = {
-        (g, d): {"applied": True, "status": "estimated", "power_scale": gain}
-        for g in (1, 2) for d in ("motoring", "regen")}
-    _, cal, _, _ = _replay(primary, simulation_params, replay, est)
+    record = {"applied": True, "calibration_status": "estimated", "power_scale": gain}
+    _, cal, _, _ = _replay(primary, simulation_params, replay, calibration=record)
     assert cal["error_efficiency_map_pct"].abs().max() < 0.5
     assert cal["error_pct"].abs().max() < 1.0
     # the fit keeps what is the drivetrain's (its 0.98 mesh efficiency), not the signal's gain
@@ -148,15 +146,22 @@ def test_the_logged_torque_goes_through_the_maps_on_their_shaft_torque_axis(
                            raw[f"measured_mech_{side}_kwh"] / gain, rtol=1e-9)
 
 
-def test_the_power_scale_comes_from_the_map_cases_that_applied_one():
-    from onroad.simulation.shaft_torque import campaign_power_scale, on_shaft_torque_axis
+def test_the_power_scale_is_taken_only_where_it_is_the_torque_signals():
+    """The calibration record gives k where a calibration was applied; for a consumer that needs
+    the torque gain alone (the constant-speed wheel force) not when k rests on a motor speed
+    derived from the vehicle speed (then k holds the wheel-speed bias too)."""
+    from onroad.simulation.shaft_torque import on_shaft_torque_axis, power_scale_of
 
-    k, note = campaign_power_scale({})
-    assert k == 1.0 and "as it is" in note
-    k, note = campaign_power_scale({(1, "regen"): {"applied": True, "power_scale": 0.99},
-                                    (2, "motoring"): {"applied": True, "power_scale": 0.98},
-                                    (1, "motoring"): {"applied": False, "power_scale": 1.2}})
-    assert k == 0.98 and "gear2_motoring" in note and "0.9800, 0.9900" in note
+    for record in (None, {}, {"applied": False, "power_scale": 0.98, "note": "too few samples"}):
+        k, note = power_scale_of(record)
+        assert k == 1.0 and "as it is" in note
+    assert "too few samples" in power_scale_of({"applied": False, "note": "too few samples"})[1]
+    logged = {"applied": True, "power_scale": 0.98, "speed_source": "logged"}
+    derived = {**logged, "speed_source": "derived"}
+    assert power_scale_of(logged)[0] == power_scale_of(logged, torque_only=True)[0] == 0.98
+    assert power_scale_of(derived)[0] == 0.98
+    k, note = power_scale_of(derived, torque_only=True)
+    assert k == 1.0 and "wheel-speed bias" in note
     frame = pd.DataFrame({"motor_torque_nm": [98.0, -49.0]})
     assert on_shaft_torque_axis(frame, 0.98)["motor_torque_nm"].tolist() == pytest.approx(
         [100.0, -50.0])

@@ -58,6 +58,7 @@ def run_cases(primary: pd.DataFrame, vehicle: Mapping[str, Any], namespaces: Seq
         "campaign_reference": {"road_load": {}, "efficiency": {}, "shift_strategy": None},
         "campaign_dyno_vehicle_loss": dyno_vehicle_loss,
         "epa_test_car_list": pd.read_csv(EPA_LIST) if isinstance(epa_cars, str) else epa_cars,
+        "power_calibration": {},  # the campaign's torque calibration: none (torque as logged)
     }
     if "campaign_cases" in pipe.inputs():
         feed["campaign_cases"] = campaign_facts(primary, dict(vehicle), params["campaign_cases"])

@@ -12,7 +12,8 @@ from onroad.pipelines.rlc_constant_speed.nodes import CHAIN, band_runs
 
 
 def run(primary, params, vehicle, upto=None):
-    return CHAIN.run(primary, params, {"vehicle": vehicle, "drives_meta": {}}, upto=upto)
+    return CHAIN.run(primary, params, {"vehicle": vehicle, "drives_meta": {}, "power_calibration": None},
+                     upto=upto)
 
 
 def _known_drivetrain(params):
@@ -62,6 +63,34 @@ def test_drivetrain_corrections_remove_their_bias(synthetic_primary, cruise_para
     v = np.arange(30, 150, 1.0)
     assert np.mean(seed_like.force_n(v) - truth["low"].force_n(v)) > 15.0
     assert rmse_between_n(assumed, truth["low"]) < 0.5 * rmse_between_n(seed_like, truth["low"])
+
+
+@pytest.mark.parametrize("gain", [1.02, 0.98])
+def test_the_torque_signals_gain_is_divided_out_with_the_campaigns_calibration(
+        synthetic_primary, cruise_params, vehicle, gain):
+    """A torque signal that reads ``gain`` x the shaft torque moves the wheel force by the same
+    factor (2 % = ~13 N at 140 km/h). With the campaign's power calibration (k = gain, from a
+    logged motor speed) the estimate is the one from the true torque; a k that rests on a
+    derived motor speed is not used (it holds the wheel-speed bias too), and neither is a
+    calibration that was not applied."""
+    p = _known_drivetrain(copy.deepcopy(cruise_params["low"]))
+    true_rl = RoadLoad.from_mapping(run(synthetic_primary, p, vehicle))
+    off = synthetic_primary.assign(motor_torque_nm=synthetic_primary["motor_torque_nm"] * gain)
+
+    def estimate(record, upto=None):
+        return CHAIN.run(off, p, {"vehicle": vehicle, "drives_meta": {},
+                                  "power_calibration": record}, upto=upto)
+
+    raw = RoadLoad.from_mapping(estimate(None))
+    v = np.arange(40, 141, 10.0)
+    assert np.all(np.sign(gain - 1) * (raw.force_n(v) - true_rl.force_n(v)) > 4.0)
+    logged = {"applied": True, "power_scale": gain, "speed_source": "logged"}
+    model = estimate(logged)
+    assert rmse_between_n(RoadLoad.from_mapping(model), true_rl) < 1.0
+    forces = estimate(logged, upto="compute_traction_force")
+    assert any("divided by the campaign's power calibration" in n for n in forces.notes)
+    for unusable in ({**logged, "speed_source": "derived"}, {**logged, "applied": False}):
+        assert rmse_between_n(RoadLoad.from_mapping(estimate(unusable)), raw) < 1e-6
 
 
 def test_ignoring_the_grade_costs_accuracy(synthetic_primary, cruise_params, vehicle, truth):

@@ -22,27 +22,26 @@ from typing import Any
 import pandas as pd
 
 
-def campaign_power_scale(calibrations: Mapping[Any, Mapping[str, Any]]) -> tuple[float, str]:
-    """``(k, note)`` from the map cases' calibration records, keyed ``(gear, direction)``
-    (:func:`onroad.pipelines.efficiency_map.calibration.calibration_record`).
+def power_scale_of(record: Mapping[str, Any] | None, torque_only: bool = False
+                   ) -> tuple[float, str]:
+    """``(k, note)`` from the campaign's power-calibration record (dataset ``power_calibration``,
+    :func:`onroad.pipelines.efficiency_map.calibration.calibration_record`); ``k`` = 1 with a
+    note saying why when none was applied.
 
-    The cases estimate one calibration of the campaign's torque signal (the same unless a case
-    overrides ``power_calibration``); the motoring case of the lowest gear is taken, else the
-    first applied one. ``k`` = 1 with a note saying so when no case applied a calibration."""
-    applied = {key: rec for key, rec in calibrations.items()
-               if isinstance(rec, Mapping) and rec.get("applied")
-               and float(rec.get("power_scale") or 0.0) > 0.0}
-    if not applied:
-        return 1.0, ("logged motor torque used as it is: no efficiency-map case applied a power "
-                     "calibration")
-    motoring = sorted(k for k in applied if str(k[1]) == "motoring")
-    key = motoring[0] if motoring else sorted(applied)[0]
-    k = float(applied[key]["power_scale"])
-    scales = sorted({round(float(r["power_scale"]), 4) for r in applied.values()})
-    spread = "" if len(scales) == 1 else (
-        f" (the map cases differ: {', '.join(f'{s:.4f}' for s in scales)})")
-    return k, (f"logged motor torque divided by the power calibration k = {k:.4f} of map case "
-               f"gear{key[0]}_{key[1]}{spread}: on the maps' shaft-torque axis")
+    ``torque_only``: for a consumer that needs the torque signal's gain alone (the wheel force
+    of the constant-speed road load). With a motor speed derived from the vehicle speed, ``k``
+    also holds the wheel-speed bias and cannot be split, so it is not used then."""
+    rec = dict(record or {})
+    k = float(rec.get("power_scale") or 0.0)
+    if not rec.get("applied") or not k > 0.0:
+        return 1.0, ("logged motor torque used as it is: no power calibration was applied ("
+                     + str(rec.get("note") or "no calibration record") + ")")
+    if torque_only and str(rec.get("speed_source", "logged")) != "logged":
+        return 1.0, (f"logged motor torque used as it is: the power calibration k = {k:.4f} "
+                     "rests on a motor speed derived from the vehicle speed, so it holds the "
+                     "wheel-speed bias as well as the torque gain")
+    return k, (f"logged motor torque divided by the campaign's power calibration k = {k:.4f} "
+               "(logged T*w / shaft power): on the maps' shaft-torque axis")
 
 
 def on_shaft_torque_axis(primary: pd.DataFrame, power_scale: float) -> pd.DataFrame:

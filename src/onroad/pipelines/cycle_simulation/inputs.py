@@ -54,9 +54,7 @@ class EstimateLinks:
         def collect_estimated_parameters(campaign_cases: Mapping[str, Any], *values: Any) -> dict:
             """The estimates of every case that was estimated: ``road_load`` {(method, case):
             model}, ``motoring`` / ``regen`` {gear: table}, ``shift_boundary`` {mode: table},
-            ``downshift_rule`` {mode: rule}, ``power_calibration`` {(gear, direction): the
-            calibration record the map was built with}; cases that were not estimated are left
-            out."""
+            ``downshift_rule`` {mode: rule}; cases that were not estimated are left out."""
             return collect(links, values)
 
         return collect_estimated_parameters
@@ -64,14 +62,11 @@ class EstimateLinks:
 
 def collect(links: Sequence[tuple[str, Any, str]], values: Sequence[Any]) -> dict[str, Any]:
     out: dict[str, dict] = {"road_load": {}, "motoring": {}, "regen": {}, "shift_boundary": {},
-                            "downshift_rule": {}, "power_calibration": {}}
+                            "downshift_rule": {}}
     status: dict[Any, Any] = {}
     for (kind, key, _), value in zip(links, values):
         if kind == "map_status":
             status[key] = value
-            if isinstance(value, Mapping) and value.get("status") == ESTIMATED \
-                    and isinstance(value.get("power_calibration"), Mapping):
-                out["power_calibration"][key] = dict(value["power_calibration"])
     for (kind, key, _), value in zip(links, values):
         if kind == "road_load" and isinstance(value, Mapping) and value.get("status") == ESTIMATED:
             out["road_load"][key] = dict(value)

@@ -15,6 +15,7 @@ from kedro.pipeline import Node, Pipeline
 from onroad import project_config
 from onroad.cases import CaseRegistry
 from onroad.pipelines.cycle_simulation.inputs import EstimateLinks, choose_runs
+from onroad.pipelines.efficiency_map.pipeline import power_calibration_node
 from onroad.pipelines.cycle_simulation.nodes import (
     compare_parameter_sets,
     cycle_energy_table,
@@ -71,11 +72,13 @@ def create_pipeline(registry: CaseRegistry | None = None, **kwargs: Any) -> Pipe
              f"{S}.timeseries_figure", name="plot_cycle_timeseries"),
         Node(replay_drives,
              ["drives_primary", "vehicle", f"{S}.estimated_parameters", f"{S}.runs",
-              f"params:{S}.simulation", f"params:{S}.replay", "campaign_cases", "drives_meta"],
+              f"params:{S}.simulation", f"params:{S}.replay", "campaign_cases", "drives_meta",
+              "power_calibration"],
              ["drive_replay", f"{S}.drive_replay_details", f"{S}.drive_replay_summary",
               f"{S}.regen_blending"],
              name="replay_drives"),
         Node(drive_replay_figure, f"{S}.drive_replay_details", f"{S}.replay_figure",
              name="plot_drive_replay"),
+        power_calibration_node(),
     ]
     return Pipeline(nodes)

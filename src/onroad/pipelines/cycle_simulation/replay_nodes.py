@@ -43,7 +43,7 @@ from onroad.simulation.parameter_sets import MissingParameterError, build_setup
 from onroad.simulation.powertrain import simulate
 from onroad.simulation.replay import estimate_idle_power_w, replay_drive, summarise_replay
 from onroad.simulation.replay_intervals import DriveIntervals, ReplayError, prepare_drive
-from onroad.simulation.shaft_torque import campaign_power_scale, on_shaft_torque_axis
+from onroad.simulation.shaft_torque import on_shaft_torque_axis, power_scale_of
 from onroad.simulation.vehicle_setup import VehicleSetup
 
 log = logging.getLogger(__name__)
@@ -160,6 +160,7 @@ def replay_drives(
     replay: Mapping[str, Any],
     campaign_cases: Mapping[str, Any] | None = None,
     drives_meta: Mapping[str, Any] | None = None,
+    power_calibration: Mapping[str, Any] | None = None,
 ) -> tuple[pd.DataFrame, pd.DataFrame, pd.DataFrame, pd.DataFrame]:
     """Replay every drive of the campaign with the estimated parameters (validation without a
     lab) and compare with its measured battery energy.
@@ -169,6 +170,8 @@ def replay_drives(
     logged suspension level wherever an estimate for that level exists. Regeneration:
     ``replay.regeneration`` (power limit from vehicle.yml, else the campaign's), the brake
     blending estimated from the campaign, each drive's lift-off recuperation from its own log.
+    The logged motor torque is divided by the campaign's ``power_calibration`` (the maps' torque
+    axis, :mod:`onroad.simulation.shaft_torque`).
     Standby power: ``replay.idle_power_w`` (``estimate``: from the campaign). In-gear drivetrain
     loss: ``replay.drivetrain_loss`` (``estimate``: fitted). Loss and blending of a drive are
     fitted on the drives of the other folds (``drivetrain_loss_fit.folds``; ``cross_validate:
@@ -185,7 +188,7 @@ def replay_drives(
     drive replayed (:func:`_replay_rows`) and the tables (:func:`_tables`).
     """
     empty_blend = pd.DataFrame(columns=list(BLEND_TABLE_COLUMNS))
-    power_scale, scale_note = campaign_power_scale(estimated.get("power_calibration") or {})
+    power_scale, scale_note = power_scale_of(power_calibration)
     log.info("replay: %s", scale_note)
     drives_primary = on_shaft_torque_axis(drives_primary, power_scale)
     regen, regen_note = regen_limit(dict(replay.get("regeneration") or {}), vehicle, campaign_cases)

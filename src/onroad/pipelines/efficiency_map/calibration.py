@@ -47,6 +47,7 @@ in the torque and stay in the loss. Plain numerics: no Kedro.
 
 from __future__ import annotations
 
+import logging
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
@@ -56,7 +57,13 @@ import pandas as pd
 
 from onroad.physics.units import rpm_to_radps
 from onroad.simulation.loss_model import TERMS, loss_basis
-from onroad.pipelines.efficiency_map.selection import near_shift, rate_per_s
+from onroad.pipelines.efficiency_map.selection import (
+    check_battery_sign,
+    gear_of,
+    near_shift,
+    rate_per_s,
+    sorted_by_drive_time,
+)
 from onroad.pipelines.efficiency_map.state import EfficiencyMapError
 from onroad.pipelines.efficiency_map.timing import (
     speed_is_derived,
@@ -69,6 +76,8 @@ FALLBACKS = ("loss_model", "none")
 """``fallback`` with too few cells driven both ways: one smooth loss model per gear, or none."""
 SAMPLE_COLUMNS = ("gear", "torque_nm", "speed_rpm", "mech_w", "torque_rate_w", "speed_rate_w",
                   "electrical_w")
+log = logging.getLogger(__name__)
+
 DEFAULTS: dict[str, Any] = {
     "method": "estimate", "cell_speed_rpm": 500.0, "cell_torque_nm": 10.0,
     "min_abs_torque_nm": 5.0, "min_motor_speed_rpm": 300.0, "min_cell_samples": 20,
@@ -349,10 +358,45 @@ def apply_power_calibration(primary: pd.DataFrame, cal: PowerCalibration) -> pd.
 def calibration_record(cal: PowerCalibration) -> dict[str, Any]:
     """The calibration a map was built with as a JSON-ready dict (the map case's status record
     carries it, so that the consumers of the map put the logged torque on the map's torque axis:
-    :func:`onroad.simulation.shaft_torque.campaign_power_scale`). NaN becomes None."""
+    :func:`onroad.simulation.shaft_torque.power_scale_of`). NaN becomes None. The status is
+    ``calibration_status``: a record with ``status: not_estimated`` would read as a case that
+    was not estimated and skip its consumers (:func:`onroad.estimation.as_not_estimated`)."""
     se = float(cal.power_scale_se)
-    return {"status": cal.status, "applied": cal.applied, "power_scale": float(cal.power_scale),
+    return {"calibration_status": cal.status, "applied": cal.applied, "power_scale": float(cal.power_scale),
             "power_scale_se": se if np.isfinite(se) else None,
             "torque_lag_s": float(cal.torque_lag_s), "speed_lag_s": float(cal.speed_lag_s),
             "speed_source": cal.speed_source, "loss_surface": cal.loss_surface,
             "n_shared_cells": int(cal.n_shared_cells), "note": cal.note()}
+
+
+CALIBRATION_COLUMNS = ("drive", "time_s", "motor_torque_nm", "motor_speed_rpm",
+                       "battery_current_a", "battery_voltage_v")
+"""Columns of ``drives_primary`` the campaign's calibration needs (else: not estimated)."""
+
+
+def campaign_power_calibration(primary: pd.DataFrame, vehicle: dict[str, Any],
+                               params: dict[str, Any]) -> dict[str, Any]:
+    """The campaign's power calibration at the default selection (``params``: the
+    ``select_gear_samples`` defaults), as a record
+    (:func:`~onroad.pipelines.efficiency_map.calibration.calibration_record`): what every map
+    case applies unless it overrides ``power_calibration``, and what the consumers of the
+    logged torque outside the maps use (the constant-speed road load, the replay). Drives with a
+    flipped battery sign are left out, as in the maps. Never fails the run: without the signals,
+    or when nothing is left, the record says *not estimated* and why, and the consumers use the
+    logged torque as it is."""
+    missing = [c for c in CALIBRATION_COLUMNS if c not in primary.columns]
+    if missing:
+        calibration = PowerCalibration(status="not_estimated",
+                                       reason=f"drives_primary has no {', '.join(missing)}")
+    else:
+        try:
+            flipped = set(check_battery_sign(primary, params.get("sign_check") or {}))
+            primary = primary[~primary["drive"].astype(str).isin(flipped)]
+            primary = sorted_by_drive_time(primary)
+            calibration = estimate_power_calibration(
+                primary, vehicle, gear_of(primary, vehicle),
+                params.get("power_calibration") or {"method": "none"})
+        except EfficiencyMapError as exc:  # e.g. every drive's battery sign flipped
+            calibration = PowerCalibration(status="not_estimated", reason=str(exc))
+    log.info("power calibration of the campaign: %s", calibration.note())
+    return calibration_record(calibration)

@@ -15,7 +15,10 @@ from kedro.pipeline import Node, Pipeline
 from onroad import estimation as est
 from onroad import project_config
 from onroad.cases import Case, CaseRegistry
-from onroad.pipelines.efficiency_map.calibration import calibration_record
+from onroad.pipelines.efficiency_map.calibration import (
+    calibration_record,
+    campaign_power_calibration,
+)
 from onroad.pipelines.efficiency_map.evaluation import (
     COVERAGE_COLUMNS,
     POINT_COLUMNS,
@@ -30,6 +33,15 @@ from onroad.stages import case_node, chain_nodes
 
 SHARED_INPUTS = {"drives_primary", "vehicle", "campaign_reference"}
 MODEL = CHAIN.stages[-1].output
+
+
+def power_calibration_node() -> Node:
+    """The node of the campaign's power calibration (dataset ``power_calibration``). Every
+    pipeline that reads logged torque outside the maps includes it; Kedro keeps one copy of an
+    identical node in the pipelines' sum."""
+    return Node(campaign_power_calibration,
+                ["drives_primary", "vehicle", "params:efficiency_map.defaults.select_gear_samples"],
+                "power_calibration", name="estimate_power_calibration")
 
 
 def map_status(namespace: str):
@@ -81,4 +93,4 @@ def create_pipeline(registry: CaseRegistry | None = None, **kwargs) -> Pipeline:
     combine = Node(combine_comparisons, [c.dataset("comparison_metrics") for c in cases],
                    "efficiency_map_comparison", name="combine_comparisons",
                    namespace="efficiency_map")
-    return pipe + Pipeline([combine])
+    return pipe + Pipeline([combine, power_calibration_node()])

@@ -59,6 +59,7 @@ from onroad.pipelines.rlc_constant_speed.pairing import (  # noqa: F401 (API)
     segment_heading_deg,
 )
 from onroad.signals.segments import runs
+from onroad.simulation.shaft_torque import power_scale_of
 from onroad.stages import Chain, Stage
 
 METHOD = "constant_speed"
@@ -252,7 +253,8 @@ def _gear_ratio(samples: pd.DataFrame, vehicle: dict) -> np.ndarray:
     return np.where(np.isfinite(ratio), ratio, from_gear)
 
 
-def compute_traction_force(data: RlcData, params: dict, vehicle: dict) -> RlcData:
+def compute_traction_force(data: RlcData, params: dict, vehicle: dict,
+                           power_calibration: dict | None = None) -> RlcData:
     """Resistive force per sample ``road_force_n = F_wheel - F_climb - (m + m_rot) dv/dt``.
 
     ``F_wheel`` is eq. 3.9, ``M j / r``, with two corrections the seed's method lacks (it names
@@ -264,6 +266,11 @@ def compute_traction_force(data: RlcData, params: dict, vehicle: dict) -> RlcDat
       ``eta * M j / r`` when driving and ``M j / (r eta)`` when recuperating;
     * ``gearbox_drag_torque_nm`` (>= 0, 0 = seed): the transmission's spin loss (bearings, oil
       churning) as a torque at the motor shaft, lost in either direction: ``- M_drag j / r``.
+
+    * ``torque_gain: calibration`` divides the (zero-corrected) torque by the campaign's power
+      calibration ``k`` (dataset ``power_calibration``, the torque signal's gain found from the
+      battery power; :func:`onroad.simulation.shaft_torque.power_scale_of`, torque only): a
+      gain error of 2 % is 2 % of the force, 13 N at 140 km/h. ``none`` = seed.
 
     The inertia term only with ``inertia_correction: true`` (dv/dt = the segment's least-squares
     slope of the CAN speed). Samples without a gear ratio are dropped."""
@@ -294,6 +301,8 @@ def compute_traction_force(data: RlcData, params: dict, vehicle: dict) -> RlcDat
         if used:
             notes.append("torque zero offset (median CAN torque in neutral, N m): "
                          + ", ".join(f"{d} {offsets[d]:+.2f}" for d in used))
+    torque, gain_note = _on_shaft_axis(torque, params, power_calibration)
+    notes.append(gain_note)
     drag = float(params.get("gearbox_drag_torque_nm", 0.0))
     if drag < 0:
         raise RoadLoadParameterError(f"compute_traction_force.gearbox_drag_torque_nm must be >= 0, got {drag}")
@@ -319,6 +328,20 @@ def compute_traction_force(data: RlcData, params: dict, vehicle: dict) -> RlcDat
     funnel = (*data.funnel, row)
     check_survivors(data.case, METHOD, funnel)
     return replace(data, samples=out, funnel=funnel, notes=tuple(dict.fromkeys(notes)))
+
+
+def _on_shaft_axis(torque: np.ndarray, params: dict, power_calibration: dict | None
+                   ) -> tuple[np.ndarray, str]:
+    """The torque (N m) divided by the torque signal's gain where ``torque_gain: calibration``
+    and the campaign's calibration gives one; the note saying what was done."""
+    how = str(params.get("torque_gain", "none"))
+    if how not in ("none", "calibration"):
+        raise RoadLoadParameterError(
+            f"compute_traction_force.torque_gain must be none or calibration, got {how!r}")
+    if how == "none":
+        return torque, "torque signal gain not corrected (torque_gain: none)"
+    k, note = power_scale_of(power_calibration, torque_only=True)
+    return torque / k, note
 
 
 def aggregate_segments(data: RlcData, params: dict) -> RlcData:
@@ -388,7 +411,7 @@ CHAIN = Chain(
               extras=("vehicle", "drives_meta")),
         Stage("trim_segments", trim_segments, "cruise_trimmed", "preprocessing"),
         Stage("compute_traction_force", compute_traction_force, "cruise_forces", "transformation",
-              extras=("vehicle",)),
+              extras=("vehicle", "power_calibration")),
         Stage("aggregate_segments", aggregate_segments, "velocity_bins", "transformation"),
         Stage("fit_road_load", fit_road_load, "road_load_fit", "mining", extras=("vehicle",)),
     ),

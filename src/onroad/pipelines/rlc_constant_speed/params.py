@@ -29,10 +29,12 @@ class CorrectPitch(StageParams):
 
 
 class ComputeTractionForce(StageParams):
-    """``compute_traction_force``: inertia term, torque zero, ASSUMED drivetrain loss."""
+    """``compute_traction_force``: inertia term, torque zero, ASSUMED drivetrain loss, the torque
+    signal's gain (``none`` | ``calibration``)."""
 
     inertia_correction: bool | None = None
     torque_zero: str | None = None
+    torque_gain: str | None = None
     gearbox_efficiency: float | None = None
     gearbox_drag_torque_nm: float | None = None
 

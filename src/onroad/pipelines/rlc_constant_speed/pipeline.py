@@ -10,12 +10,13 @@ from kedro.pipeline import Pipeline
 from onroad import estimation as est
 from onroad import project_config
 from onroad.cases import Case, CaseRegistry
+from onroad.pipelines.efficiency_map.pipeline import power_calibration_node
 from onroad.pipelines.rlc_coastdown.pipeline import REFERENCE_INPUTS, evaluation_nodes
 from onroad.pipelines.rlc_constant_speed.nodes import CHAIN
 from onroad.reporting.road_load_figures import segments_figure
 from onroad.stages import case_node, chain_nodes
 
-SHARED_INPUTS = {"drives_primary", "campaign_reference", *REFERENCE_INPUTS}
+SHARED_INPUTS = {"drives_primary", "campaign_reference", "power_calibration", *REFERENCE_INPUTS}
 
 
 def case_pipeline(case: Case, strict: bool = False) -> Pipeline:
@@ -33,7 +34,7 @@ def case_pipeline(case: Case, strict: bool = False) -> Pipeline:
 def create_pipeline(registry: CaseRegistry | None = None, **kwargs) -> Pipeline:
     registry = registry or project_config.case_registry()
     strict = project_config.strict()
-    pipe = Pipeline([])
+    pipe = Pipeline([power_calibration_node()])
     for case in registry.cases("rlc_constant_speed"):
         pipe += case_pipeline(case, strict)
     return pipe

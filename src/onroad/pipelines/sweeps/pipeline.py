@@ -16,6 +16,7 @@ from typing import Any
 
 from kedro.pipeline import Node, Pipeline
 
+from onroad.pipelines.efficiency_map.pipeline import power_calibration_node
 from onroad.project_config import cases, project_parameters
 from onroad.sweeps.algorithms import resolve_algorithm
 from onroad.sweeps.grid import SweepConfigError
@@ -73,13 +74,16 @@ def sweep_pipeline(name: str, block: dict[str, Any], params: dict[str, Any]) -> 
             name, algorithm, base_case, algorithm,
         )
         return None
-    return Pipeline(
+    pipe = Pipeline(
         _sweep_nodes(algo.extras),
         namespace=f"sweeps.{name}",
         inputs={"drives_primary", "campaign_reference", *algo.extras},
         parameters={"params:sweep": f"params:sweeps.{name}", "params:base_params": f"params:{algorithm}.{base_case}"},
         tags=["sweeps"],
     )
+    if "power_calibration" in algo.extras:  # the constant-speed wheel force reads it
+        pipe += Pipeline([power_calibration_node()])
+    return pipe
 
 
 def create_pipeline(**kwargs: Any) -> Pipeline:
