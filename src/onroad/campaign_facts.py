@@ -89,11 +89,13 @@ def levels_by_speed(speed_kmh: np.ndarray, levels: pd.Series, bin_kmh: float,
     ``[{"from_kmh", "to_kmh", "level"}]`` (km/h; the first band starts at 0, the last is open:
     ``to_kmh`` None; ``level`` None where the level is not known).
 
-    Per ``bin_kmh`` speed bin with at least ``min_samples`` samples the most frequent logged
-    level wins; bins without enough samples take their nearest neighbour's level; bands
-    narrower than ``min_band_kmh`` (the flicker of a hysteresis) join the band before them.
-    With two bands, a known ``switch_speed_kmh`` (vehicle.yml ``levelling_switch_speed_kmh``)
-    replaces the estimated boundary."""
+    The ``bin_kmh`` speed bins are taken in order of speed and pooled with the next ones until
+    they hold ``min_samples`` samples (a sparse speed range, e.g. one short drive above 80 km/h,
+    is decided by all its samples, not by the few bins that reach ``min_samples`` alone; the
+    remainder at the top joins the last pool); in each pool the most frequent logged level
+    wins; bands narrower than ``min_band_kmh`` (the flicker of a hysteresis) join the band
+    before them. With two bands, a known ``switch_speed_kmh`` (vehicle.yml
+    ``levelling_switch_speed_kmh``) replaces the estimated boundary."""
     v = np.asarray(speed_kmh, float)
     lv = pd.Series(levels).astype("object").where(pd.Series(levels).notna(), None).to_numpy()
     ok = np.isfinite(v)
@@ -101,13 +103,10 @@ def levels_by_speed(speed_kmh: np.ndarray, levels: pd.Series, bin_kmh: float,
         return []
     bins = np.floor(v[ok] / bin_kmh).astype(int)
     frame = pd.DataFrame({"bin": bins, "level": pd.Series(lv[ok]).fillna("\x00")})
-    counts = frame.groupby(["bin", "level"]).size().unstack(fill_value=0)
-    counts = counts[counts.sum(axis=1) >= min_samples]
-    if counts.empty:
+    counts = frame.groupby(["bin", "level"]).size().unstack(fill_value=0).sort_index()
+    if counts.to_numpy().sum() < min_samples:
         return []
-    dominant = counts.idxmax(axis=1)
-    span = range(int(counts.index.min()), int(counts.index.max()) + 1)
-    full = dominant.reindex(span).ffill().bfill()
+    full = _pooled_dominant(counts, min_samples)
     bands: list[dict[str, Any]] = []
     for b, level in full.items():
         level = None if level == "\x00" else str(level)
@@ -129,6 +128,29 @@ def levels_by_speed(speed_kmh: np.ndarray, levels: pd.Series, bin_kmh: float,
     return [{"from_kmh": float(b["from_kmh"]),
              "to_kmh": None if b["to_kmh"] is None else float(b["to_kmh"]),
              "level": b["level"]} for b in merged]
+
+
+def _pooled_dominant(counts: pd.DataFrame, min_samples: int) -> pd.Series:
+    """Per speed bin from the lowest to the highest with data (``counts``: samples per bin and
+    level, bins sorted): the most frequent level of its pool, the bins pooled in order until
+    they hold ``min_samples`` samples (the remainder joins the last pool)."""
+    pools: list[list[int]] = [[]]
+    total = 0
+    for b, n in counts.sum(axis=1).items():
+        pools[-1].append(int(b))
+        total += int(n)
+        if total >= min_samples:
+            pools.append([])
+            total = 0
+    if not pools[-1]:
+        pools.pop()
+    elif len(pools) > 1:
+        pools[-2].extend(pools.pop())
+    out: dict[int, Any] = {}
+    for pool in pools:
+        level = counts.loc[pool].sum(axis=0).idxmax()
+        out.update({b: level for b in range(pool[0], pool[-1] + 1)})
+    return pd.Series(out).sort_index()
 
 
 def auto_levelling_drives(samples: pd.DataFrame) -> list[str]:
