@@ -180,3 +180,27 @@ def test_too_few_cells_driven_both_ways_fall_back_to_the_loss_model(hard):
     assert off.status == "not_estimated" and "driven in both directions" in off.reason
     with pytest.raises(EfficiencyMapError, match="power_calibration.fallback"):
         _calibrate(primary, vehicle, {"fallback": "guess"})
+
+
+def test_the_campaign_record_names_the_gain_and_never_fails_the_run(hard):
+    """The campaign's record (dataset ``power_calibration``) carries the scale of a logged motor
+    speed for the consumers outside the maps; without battery current, or with every drive's
+    battery sign flipped, it says *not estimated* instead of failing, and it never reads as a
+    not-estimated *case* (that would skip the constant-speed chain that consumes it)."""
+    from onroad.estimation import is_missing
+    from onroad.pipelines.efficiency_map.calibration import campaign_power_calibration
+    from onroad.simulation.shaft_torque import power_scale_of
+
+    primary, vehicle = syn.make_dynamic_primary(duration_s=600, seed=4, torque_gain=1.02,
+                                                speed_bias=-0.012, log_motor_speed=True)
+    params = {"power_calibration": {"method": "estimate"}}
+    record = campaign_power_calibration(primary, vehicle, params)
+    assert record["applied"] and record["speed_source"] == "logged"
+    assert power_scale_of(record, torque_only=True)[0] == pytest.approx(1.02, abs=0.001)
+    no_current = primary.assign(battery_current_a=np.nan)
+    flipped = primary.assign(battery_current_a=-primary["battery_current_a"])
+    for bad in (no_current, flipped, primary.drop(columns="battery_current_a")):
+        rec = campaign_power_calibration(bad, vehicle, params)
+        assert not rec["applied"] and rec["calibration_status"] == "not_estimated"
+        assert rec["note"] and not is_missing(rec)
+        assert power_scale_of(rec)[0] == 1.0
