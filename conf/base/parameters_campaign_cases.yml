@@ -7,3 +7,6 @@ campaign_cases:
     bin_kmh: 1.0                 # km/h speed bins
     min_samples: 20              # samples (2 s at 10 Hz) for a bin to count
     min_band_kmh: 5.0            # narrower bands (hysteresis flicker) join their neighbour
+    samples: decelerating        # decelerating: the level held while slowing down, as in a
+                                 # coastdown (auto-levelling raises at a lower speed than it
+                                 # lowers); all: every moving sample

@@ -130,6 +130,22 @@ def levels_by_speed(speed_kmh: np.ndarray, levels: pd.Series, bin_kmh: float,
              "level": b["level"]} for b in merged]
 
 
+def levelling_samples(part: pd.DataFrame, which: str, min_samples: int) -> pd.DataFrame:
+    """The samples ``levels_by_speed`` reads: ``decelerating`` (the CAN speed falls to the next
+    sample of the drive) or ``all``. Auto-levelling has a hysteresis (lowered above one speed,
+    raised below a lower one): while decelerating the vehicle holds the level a coastdown
+    measured, so the compounds built from coastdown bins use that boundary; with fewer than
+    ``min_samples`` decelerating samples every sample is used."""
+    if which not in ("decelerating", "all"):
+        raise ValueError("campaign_cases.levels_by_speed.samples must be decelerating or all, "
+                         f"got {which!r} (conf/base/parameters_campaign_cases.yml)")
+    if which == "all" or part.empty:
+        return part
+    ordered = part.sort_values(["drive", "time_s"], kind="stable")
+    falling = ordered.groupby("drive", sort=False)["vehicle_speed_kmh"].diff(-1).to_numpy() > 0
+    return ordered[falling] if falling.sum() >= min_samples else part
+
+
 def _pooled_dominant(counts: pd.DataFrame, min_samples: int) -> pd.Series:
     """Per speed bin from the lowest to the highest with data (``counts``: samples per bin and
     level, bins sorted): the most frequent level of its pool, the bins pooled in order until
@@ -209,8 +225,10 @@ def campaign_facts(primary: pd.DataFrame, vehicle: Mapping[str, Any],
         facts["auto_levelling"] = bool(auto)
         if auto:
             part = part[part["drive"].astype(str).isin(auto)]
+            band_part = levelling_samples(part, str(lb.get("samples", "decelerating")),
+                                          int(lb.get("min_samples", 20)))
             facts["levels_by_speed"] = levels_by_speed(
-                part["vehicle_speed_kmh"].to_numpy(float), part["suspension_level"],
+                band_part["vehicle_speed_kmh"].to_numpy(float), band_part["suspension_level"],
                 float(lb.get("bin_kmh", 1.0)), int(lb.get("min_samples", 20)),
                 float(lb.get("min_band_kmh", 5.0)),
                 None if switch is None else float(switch))

@@ -38,3 +38,29 @@ def test_dense_data_keeps_one_boundary_and_a_known_switch_speed_replaces_it():
 
 def test_too_few_samples_give_no_bands():
     assert levels_by_speed(np.array([50.0] * 5), pd.Series(["low"] * 5), 1.0, 20, 5.0) == []
+
+
+def test_the_bands_follow_the_level_held_while_decelerating():
+    """Auto-levelling with a hysteresis: lowered above 80 km/h when speeding up, raised below
+    70 km/h when slowing down. A coastdown measures the level held while decelerating, so the
+    compound's boundary is 70 km/h; over every sample it would land between the two."""
+    from onroad.campaign_facts import levelling_samples
+
+    up = np.linspace(0.0, 130.0, 2000)  # speeding up more gently than slowing down
+    down = np.linspace(130.0, 0.0, 1300)
+    v = np.concatenate([up, np.full(300, 130.0), down] * 3)
+    lv = np.concatenate([np.where(up < 80, "medium", "low"), np.full(300, "low"),
+                         np.where(down < 70, "medium", "low")] * 3)
+    part = pd.DataFrame({"drive": "d1", "time_s": np.arange(v.size) / 10.0,
+                         "vehicle_speed_kmh": v, "suspension_level": lv})
+    dec = levelling_samples(part, "decelerating", 20)
+    bands = levels_by_speed(dec["vehicle_speed_kmh"].to_numpy(), dec["suspension_level"],
+                            1.0, 20, 5.0)
+    assert [b["level"] for b in bands] == ["medium", "low"] and bands[1]["from_kmh"] == 70.0
+    every = levelling_samples(part, "all", 20)
+    both = levels_by_speed(every["vehicle_speed_kmh"].to_numpy(), every["suspension_level"],
+                           1.0, 20, 5.0)
+    assert both[1]["from_kmh"] == 80.0  # the accelerating samples outnumber the others
+    import pytest
+    with pytest.raises(ValueError, match="decelerating or all"):
+        levelling_samples(part, "braking", 20)
