@@ -81,10 +81,14 @@ efficiency_map_comparison:
 # (one node, shared by the consumers of the logged torque outside the maps: the constant-speed
 # road load and the drive replay; docs/efficiency_map.md "Power calibration")
 power_calibration:
-  type: json.JSONDataset
+  type: onroad.datasets.optional.DefaultedJSONDataset
   filepath: data/03_primary/power_calibration.json
   versioned: true
   save_args: {indent: 2}
+  default:                      # read by a run that leaves out the node (--namespaces, --nodes)
+    calibration_status: not_estimated
+    applied: false
+    note: "no power calibration of this campaign on disk yet (data/03_primary/power_calibration.json): run a pipeline that includes the node estimate_power_calibration (efficiency_map, rlc_constant_speed, cycle_simulation or the default one)"
   metadata:
     kedro-viz:
       layer: primary

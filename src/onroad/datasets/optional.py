@@ -1,5 +1,5 @@
 """A YAML file of the campaign that may be absent (``drives.yml``) or must exist
-(``vehicle.yml``), read-only."""
+(``vehicle.yml``), read-only; and a versioned JSON result with a default before its first run."""
 
 from __future__ import annotations
 
@@ -9,6 +9,7 @@ from typing import Any
 
 import yaml
 from kedro_datasets._typing import JSONPreview
+from kedro_datasets.json import JSONDataset
 from kedro.io import AbstractDataset
 
 from onroad.datasets.errors import CampaignError
@@ -64,3 +65,24 @@ class OptionalYAMLDataset(AbstractDataset[None, Any]):
     def preview(self) -> JSONPreview:
         """The document as JSON text (kedro-viz)."""
         return JSONPreview(json.dumps(self.load(), default=str))
+
+
+class DefaultedJSONDataset(JSONDataset):
+    """A versioned JSON result that a partial run may read before any run has written it
+    (``kedro run --namespaces=rlc_constant_speed.low`` leaves out the un-namespaced node that
+    writes it): without a version on disk, ``default`` is returned instead of an error. Its
+    consumers treat the default as "not available" and say so in their notes.
+
+    Args:
+        default: the value without a version on disk (a JSON-ready dict).
+        **kwargs: those of ``kedro_datasets.json.JSONDataset`` (filepath, versioned, ...).
+    """
+
+    def __init__(self, *, default: dict[str, Any] | None = None, **kwargs: Any) -> None:
+        super().__init__(**kwargs)
+        self._default = dict(default or {})
+
+    def load(self) -> Any:
+        if not self._exists():
+            return dict(self._default)
+        return super().load()
