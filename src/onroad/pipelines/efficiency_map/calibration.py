@@ -356,13 +356,14 @@ def apply_power_calibration(primary: pd.DataFrame, cal: PowerCalibration) -> pd.
 
 
 def calibration_record(cal: PowerCalibration) -> dict[str, Any]:
-    """The calibration a map was built with as a JSON-ready dict (the map case's status record
-    carries it, so that the consumers of the map put the logged torque on the map's torque axis:
+    """A calibration as a JSON-ready dict (dataset ``power_calibration``, so that the consumers of
+    logged torque outside the maps put it on the maps' torque axis:
     :func:`onroad.simulation.shaft_torque.power_scale_of`). NaN becomes None. The status is
     ``calibration_status``: a record with ``status: not_estimated`` would read as a case that
     was not estimated and skip its consumers (:func:`onroad.estimation.as_not_estimated`)."""
     se = float(cal.power_scale_se)
-    return {"calibration_status": cal.status, "applied": cal.applied, "power_scale": float(cal.power_scale),
+    return {"calibration_status": cal.status, "applied": cal.applied,
+            "power_scale": float(cal.power_scale),
             "power_scale_se": se if np.isfinite(se) else None,
             "torque_lag_s": float(cal.torque_lag_s), "speed_lag_s": float(cal.speed_lag_s),
             "speed_source": cal.speed_source, "loss_surface": cal.loss_surface,

@@ -15,10 +15,7 @@ from kedro.pipeline import Node, Pipeline
 from onroad import estimation as est
 from onroad import project_config
 from onroad.cases import Case, CaseRegistry
-from onroad.pipelines.efficiency_map.calibration import (
-    calibration_record,
-    campaign_power_calibration,
-)
+from onroad.pipelines.efficiency_map.calibration import campaign_power_calibration
 from onroad.pipelines.efficiency_map.evaluation import (
     COVERAGE_COLUMNS,
     POINT_COLUMNS,
@@ -48,13 +45,8 @@ def map_status(namespace: str):
     """The case-status node function of map case ``namespace``."""
 
     def case_status(map_model):
-        """Estimated (with the notes of the selection and the power calibration the map was
-        built with, :func:`calibration_record`) or not estimated (with the reason)."""
-        record = est.status_record(namespace, map_model, getattr(map_model, "notes", ()))
-        calibration = getattr(map_model, "calibration", None)
-        if record.get("status") == est.ESTIMATED and calibration is not None:
-            record["power_calibration"] = calibration_record(calibration)
-        return record
+        """Estimated (with the notes of the selection) or not estimated (with the reason)."""
+        return est.status_record(namespace, map_model, getattr(map_model, "notes", ()))
 
     return case_status
 
