@@ -20,7 +20,7 @@ from onroad.pipelines.efficiency_map.state import (
 
 
 def run(primary, vehicle, params):
-    return CHAIN.run(primary, params, {"vehicle": vehicle})
+    return CHAIN.run(primary, params, {"vehicle": vehicle, "power_calibration": None})
 
 
 def test_battery_current_with_wrong_sign_leaves_that_drive_out_and_names_it(em_params):

@@ -153,7 +153,7 @@ def test_the_chain_maps_shaft_torque_against_the_truth(hard):
     for method in ("estimate", "none"):
         p = {**params, "select_gear_samples": {**params["select_gear_samples"],
                                                "power_calibration": {"method": method}}}
-        state = CHAIN.run(primary, p, {"vehicle": vehicle})
+        state = CHAIN.run(primary, p, {"vehicle": vehicle, "power_calibration": None})
         grid = state.grid[state.grid.motor_torque_nm >= 20]
         truth = syn.true_efficiency(1, grid.motor_speed_rpm, grid.motor_torque_nm)
         errors[method] = 100 * (grid.efficiency.to_numpy() - truth)
@@ -188,7 +188,7 @@ def test_the_campaign_record_names_the_gain_and_never_fails_the_run(hard):
     battery sign flipped, it says *not estimated* instead of failing, and it never reads as a
     not-estimated *case* (that would skip the constant-speed chain that consumes it)."""
     from onroad.estimation import is_missing
-    from onroad.pipelines.efficiency_map.calibration import campaign_power_calibration
+    from onroad.pipelines.efficiency_map.campaign_calibration import campaign_power_calibration
     from onroad.simulation.shaft_torque import power_scale_of
 
     primary, vehicle = syn.make_dynamic_primary(duration_s=600, seed=4, torque_gain=1.02,
@@ -204,3 +204,36 @@ def test_the_campaign_record_names_the_gain_and_never_fails_the_run(hard):
         assert not rec["applied"] and rec["calibration_status"] == "not_estimated"
         assert rec["note"] and not is_missing(rec)
         assert power_scale_of(rec)[0] == 1.0
+
+
+def test_a_map_case_takes_the_campaigns_record_unless_it_overrides_the_calibration(hard):
+    """One estimate per campaign: a case whose ``power_calibration`` / ``sign_check`` blocks are
+    the record's ``estimated_with`` applies the record's k (a planted k = 1.05 shows it is read,
+    not re-estimated); a case that overrides the block, or a record without ``estimated_with``
+    (the catalog's default before any run), estimates its own. Taking the record gives the same
+    map as the case's own estimate."""
+    from onroad.pipelines.efficiency_map.campaign_calibration import campaign_power_calibration
+    from onroad.project_config import project_parameters
+
+    primary, vehicle = hard
+    params = project_parameters()["efficiency_map"]["gear1_motoring"]
+    block = params["select_gear_samples"]
+    record = campaign_power_calibration(primary, vehicle, block)
+    assert record["applied"] and record["estimated_with"]["power_calibration"]["method"]
+
+    def run(p, rec):
+        return CHAIN.run(primary, p, {"vehicle": vehicle, "power_calibration": rec})
+
+    own, shared = run(params, None), run(params, record)
+    assert shared.calibration.power_scale == record["power_scale"]
+    assert own.calibration.power_scale == pytest.approx(record["power_scale"], abs=1e-12)
+    pd.testing.assert_frame_equal(own.grid, shared.grid)
+    planted = run(params, {**record, "power_scale": 1.05})
+    assert planted.calibration.power_scale == 1.05
+    assert any("1.0500" in n for n in planted.notes)
+    override = {**params, "select_gear_samples": {**block, "power_calibration": {
+        **block["power_calibration"], "method": "none"}}}
+    assert run(override, {**record, "power_scale": 1.05}).calibration.status == "none"
+    default = {k: v for k, v in record.items() if k != "estimated_with"}
+    assert run(params, {**default, "power_scale": 1.05}).calibration.power_scale == pytest.approx(
+        record["power_scale"], abs=1e-12)

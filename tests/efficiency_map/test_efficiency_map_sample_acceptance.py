@@ -14,6 +14,8 @@ from onroad.physics.efficiency_lookup import EfficiencyLookup
 from onroad.pipelines.efficiency_map.evaluation import compare_points
 from onroad.pipelines.efficiency_map.nodes import CHAIN, sweep_loss
 
+NO_RECORD = {"power_calibration": None}  # no campaign record: each case estimates its own
+
 pytestmark = pytest.mark.slow
 
 
@@ -24,7 +26,7 @@ def maps(em_sample_primary, em_params):
     for gear in range(1, int(vehicle["n_gears"]) + 1):
         for direction in ("motoring", "regen"):
             case = f"gear{gear}_{direction}"
-            out[case] = CHAIN.run(primary, em_params[case], {"vehicle": vehicle})
+            out[case] = CHAIN.run(primary, em_params[case], NO_RECORD | {"vehicle": vehicle})
     return out
 
 

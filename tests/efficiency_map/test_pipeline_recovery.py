@@ -18,13 +18,15 @@ from onroad.pipelines.efficiency_map.nodes import CHAIN, compute_efficiency, swe
 from onroad.pipelines.efficiency_map.grid import build_high_fidelity_grid
 from onroad.pipelines.efficiency_map.state import MAP_COLUMNS, EfficiencyMapError, MapState
 
+NO_RECORD = {"power_calibration": None}  # no campaign record: each case estimates its own
+
 CASES = ["gear1_motoring", "gear2_motoring", "gear1_regen", "gear2_regen"]
 
 
 @pytest.fixture(scope="module")
 def models(synthetic_primary, em_params):
     primary, vehicle, _ = synthetic_primary
-    return {c: CHAIN.run(primary, em_params[c], {"vehicle": vehicle}) for c in CASES}
+    return {c: CHAIN.run(primary, em_params[c], NO_RECORD | {"vehicle": vehicle}) for c in CASES}
 
 
 def _truth_errors(state: MapState, params):
@@ -117,8 +119,8 @@ def test_worse_time_smoothing_gives_a_higher_loss(synthetic_primary, em_params):
     bad = {**base,
            "smooth": {"spec": {"method": "moving_average", "window": 60}, "columns": "electrical"}}
     loss = base["compare_with_reference"]
-    good = sweep_loss(CHAIN.run(primary, base, {"vehicle": vehicle}), ref, loss)
-    worse = sweep_loss(CHAIN.run(primary, bad, {"vehicle": vehicle}), ref, loss)
+    good = sweep_loss(CHAIN.run(primary, base, NO_RECORD | {"vehicle": vehicle}), ref, loss)
+    worse = sweep_loss(CHAIN.run(primary, bad, NO_RECORD | {"vehicle": vehicle}), ref, loss)
     assert worse > good + 0.5
 
 

@@ -21,6 +21,7 @@ import pandas as pd
 
 from onroad.fitting.surface import smooth_surface
 from onroad.physics.units import rpm_to_radps
+from onroad.pipelines.efficiency_map.campaign_calibration import shared_calibration
 from onroad.pipelines.efficiency_map.calibration import (
     apply_power_calibration,
     estimate_power_calibration,
@@ -122,13 +123,17 @@ def _without_flipped_drives(primary: pd.DataFrame, params: dict[str, Any],
 
 
 def _calibrated(primary: pd.DataFrame, params: dict[str, Any], vehicle: dict[str, Any],
-                case: _Case) -> tuple[pd.DataFrame, np.ndarray, Any]:
-    """Sort by drive and time, find each sample's gear, apply the power calibration:
-    ``(primary, gear, calibration)``."""
+                case: _Case, record: Mapping[str, Any] | None
+                ) -> tuple[pd.DataFrame, np.ndarray, Any]:
+    """Sort by drive and time, find each sample's gear, apply the power calibration (the
+    campaign's ``record`` unless the case overrides its parameters; then the case's own
+    estimate): ``(primary, gear, calibration)``."""
     primary = sorted_by_drive_time(primary)
     gear = gear_of(primary, vehicle)
-    calibration = estimate_power_calibration(
-        primary, vehicle, gear, params.get("power_calibration") or {"method": "none"})
+    calibration = shared_calibration(record, params)
+    if calibration is None:
+        calibration = estimate_power_calibration(
+            primary, vehicle, gear, params.get("power_calibration") or {"method": "none"})
     primary = apply_power_calibration(primary, calibration)
     if calibration.status == "not_estimated":
         case.warn(calibration.note())
@@ -212,7 +217,8 @@ def _segment_samples(primary: pd.DataFrame, gear: np.ndarray, in_soc: np.ndarray
 
 
 def select_gear_samples(
-    primary: pd.DataFrame, params: dict[str, Any], vehicle: dict[str, Any]
+    primary: pd.DataFrame, params: dict[str, Any], vehicle: dict[str, Any],
+    power_calibration: Mapping[str, Any] | None = None,
 ) -> MapState:
     """Selection (KDD 1): the samples of one gear and direction inside an SOC window.
 
@@ -222,6 +228,9 @@ def select_gear_samples(
     ids 1-2) and more than ``exclude_around_shift_s`` seconds from a gear change (torque
     interruption). Contiguous runs of at least ``min_segment_samples`` samples become
     ``segment`` s, the unit of the time-domain smoothing. Checks the battery sign first.
+    ``power_calibration``: the campaign's record (dataset ``power_calibration``), applied when
+    the case's ``power_calibration`` and ``sign_check`` blocks are the ones it was estimated
+    with; otherwise (or None) the case estimates its own.
 
     Steps: :func:`_selection_case` (parameters, gears, columns) -> :func:`_without_flipped_drives`
     -> :func:`_calibrated` (order, gear, power calibration) -> :func:`_operating_mask` ->
@@ -229,7 +238,7 @@ def select_gear_samples(
     """
     case = _selection_case(primary, params, vehicle)
     primary, notes = _without_flipped_drives(primary, params, case)
-    primary, gear, calibration = _calibrated(primary, params, vehicle, case)
+    primary, gear, calibration = _calibrated(primary, params, vehicle, case, power_calibration)
     notes = (*notes, calibration.note())
     ok = _operating_mask(primary, gear, params, case)
     in_soc, soc_notes = _soc_window(primary, ok, params, case)
@@ -367,7 +376,7 @@ CHAIN = Chain(
     "efficiency_map",
     (
         Stage("select_gear_samples", select_gear_samples, "gear_samples", "selection",
-              ("vehicle",)),
+              ("vehicle", "power_calibration")),
         Stage("smooth", smooth, "smoothed_samples", "preprocessing"),
         Stage("compute_efficiency", compute_efficiency, "efficiency_samples", "preprocessing"),
         Stage("limit_efficiency", limit_efficiency, "limited_samples", "preprocessing"),

@@ -15,7 +15,7 @@ from kedro.pipeline import Node, Pipeline
 from onroad import estimation as est
 from onroad import project_config
 from onroad.cases import Case, CaseRegistry
-from onroad.pipelines.efficiency_map.calibration import campaign_power_calibration
+from onroad.pipelines.efficiency_map.campaign_calibration import campaign_power_calibration
 from onroad.pipelines.efficiency_map.evaluation import (
     COVERAGE_COLUMNS,
     POINT_COLUMNS,
@@ -28,7 +28,7 @@ from onroad.pipelines.efficiency_map.nodes import CHAIN, map_table
 from onroad.pipelines.efficiency_map.state import COMPARISON_COLUMNS, MAP_COLUMNS
 from onroad.stages import case_node, chain_nodes
 
-SHARED_INPUTS = {"drives_primary", "vehicle", "campaign_reference"}
+SHARED_INPUTS = {"drives_primary", "vehicle", "campaign_reference", "power_calibration"}
 MODEL = CHAIN.stages[-1].output
 
 
