@@ -128,7 +128,8 @@ cycle_simulation:
     smoothing: {method: none}     # speed trace (10 Hz samples); filters spec
     grade_sources: [altitude, flat]   # tried in order: altitude (GNSS), imu (pitch, biased by
                                   # the mounting), flat (drives.yml road_grade: flat); else none
-    altitude_smoothing: {method: savgol, window: 51, polyorder: 2}
+    altitude_window_m: 200.0      # grade = slope of the GNSS altitude over this much road (local
+                                  # linear regression, as in the road-load pipelines), m
     grade_min_speed_kmh: 5.0
     max_abs_grade: 0.3            # |sin(grade)| clip
     use_measured_neutral: true    # no motor power while the log says neutral

@@ -41,7 +41,7 @@ def replay_params() -> dict:
                                 "max_efficiency_loss": 0.1},
         "smoothing": {"method": "none"},
         "grade_source": "altitude",
-        "altitude_smoothing": {"method": "savgol", "window": 51, "polyorder": 2},
+        "altitude_window_m": 200.0,
         "grade_min_speed_kmh": 5.0,
         "max_abs_grade": 0.3,
         "use_measured_neutral": True,

@@ -102,3 +102,30 @@ def test_drivetrain_loss_is_recovered_from_the_campaign_and_closes_the_gap(simul
     assert stats["drivetrain_loss.rotor_inertia_kgm2"] < 0.01
     # k-fold by drive: each drive's loss comes from the others (so they differ slightly)
     assert fitted["torque_gain"].nunique() == 3
+
+
+def test_gnss_altitude_noise_does_not_become_replayed_energy(primary, simulation_params,
+                                                             replay_params):
+    """0.3 m of white GNSS altitude noise at 10 Hz (a quiet receiver) must not move the replay:
+    the climbing force enters every interval and its noise does not cancel in energy (driving
+    costs 1/eta, braking returns less). Differencing consecutive samples of the smoothed altitude
+    made ~1 % grade noise of it, up to +5.2 % of energy on these drives; the slope over 200 m of
+    road keeps the replay within 0.5 % of the noiseless one and the interval grade within 0.2 %."""
+    from onroad.simulation.replay_intervals import prepare_drive
+    from .cs_synthetic import TRUE_ROAD_LOAD
+
+    rng = np.random.default_rng(7)
+    noisy = primary.assign(altitude_m=primary["altitude_m"] + rng.normal(0.0, 0.3, len(primary)))
+    est = estimated_parameters()
+    clean = _run(primary, simulation_params, replay_params, est)[1].set_index("drive")
+    loud = _run(noisy, simulation_params, replay_params, est)[1].set_index("drive")
+    shift = loud["error_pct"] - clean["error_pct"]
+    assert shift.abs().max() < 0.5, shift.to_dict()
+    assert clean["error_pct"].abs().max() < 1.0
+    for drive in ("drive_001", "drive_002"):
+        grades = [prepare_drive(p[p["drive"] == drive], TRUE_ROAD_LOAD["medium"], {},
+                                replay_params, 2).kin.grade_rad for p in (primary, noisy)]
+        moving = prepare_drive(primary[primary["drive"] == drive], TRUE_ROAD_LOAD["medium"], {},
+                               replay_params, 2).kin.speed_kmh > 10.0
+        rms = np.sqrt(np.mean((grades[1] - grades[0])[moving] ** 2))
+        assert rms < 0.002, (drive, rms)

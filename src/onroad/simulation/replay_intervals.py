@@ -13,6 +13,7 @@ interpolated across a gap.
 
 from __future__ import annotations
 
+import logging
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
@@ -20,6 +21,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from onroad.physics.pitch import grade_from_altitude_rad
 from onroad.physics.road_load import RoadLoad
 from onroad.signals.filters import smooth
 from onroad.signals.segments import runs
@@ -33,6 +35,8 @@ from onroad.simulation.replay_signals import (
     logged_pedal,
     suspension_levels,
 )
+
+log = logging.getLogger(__name__)
 
 
 class ReplayError(ValueError):
@@ -122,22 +126,40 @@ def _interval_grade(
             continue
         if source == "imu":
             return interval_values(np.deg2rad(np.nan_to_num(x)), start), "imu"
-        return _altitude_grade(x, ok, start, kin, options), "altitude"
+        return _altitude_grade(d, x, ok, start, kin, options), "altitude"
     return np.zeros(n), "none"
 
 
-def _altitude_grade(x: np.ndarray, ok: np.ndarray, start: np.ndarray, kin: IntervalKinematics,
-                    options: Mapping[str, Any]) -> np.ndarray:
-    """Grade per interval, rad, from the GNSS altitude ``x`` (m) on the samples ``ok``."""
-    h = np.where(ok, x, np.nan)
+def _altitude_grade(d: pd.DataFrame, x: np.ndarray, ok: np.ndarray, start: np.ndarray,
+                    kin: IntervalKinematics, options: Mapping[str, Any]) -> np.ndarray:
+    """Grade per interval, rad, from the GNSS altitude ``x`` (m) on the samples ``ok``: the slope
+    of the altitude over the driven distance, a local linear regression over
+    ``altitude_window_m`` of road within each run of valid samples
+    (:func:`onroad.physics.pitch.grade_from_altitude_rad`, the road-load pipelines' grade), at
+    the interval's start; 0 below ``grade_min_speed_kmh``.
+
+    Why a regression over distance: the climbing force ``m g sin(alpha)`` enters the replay at
+    every interval, and the energy of its noise does not cancel (the driving side costs
+    ``1/eta``, the braking side returns at most ``eta`` and partly goes to the friction brakes).
+    A finite difference of the altitude between consecutive 10 Hz samples turns 0.3 m of GNSS
+    altitude noise into about 1 % grade noise (240 N on a 2.5 t car) even after smoothing; the
+    regression over 200 m leaves about 0.1 %.
+    """
+    if "altitude_smoothing" in options:
+        log.warning("replay.altitude_smoothing is no longer read: the grade is the altitude's "
+                    "slope over replay.altitude_window_m of road (conf/base/"
+                    "parameters_cycle_simulation.yml)")
+    window_m = float(options.get("altitude_window_m", 200.0))
+    t = d["time_s"].to_numpy(float)
+    v = np.nan_to_num(d["vehicle_speed_kmh"].to_numpy(float), nan=0.0)
+    grade = np.zeros(x.size)
     for a, b in runs(ok):
-        h[a:b] = smooth(h[a:b], options.get("altitude_smoothing"))
-    ds_m = kin.speed_kmh / 3.6 * kin.dt_s
+        if b - a >= 2:
+            grade[a:b] = np.nan_to_num(grade_from_altitude_rad(t[a:b], v[a:b], x[a:b], window_m))
     moving = kin.speed_kmh >= float(options.get("grade_min_speed_kmh", 5.0))
-    with np.errstate(divide="ignore", invalid="ignore"):
-        sin_a = np.where(moving, (h[start + 1] - h[start]) / ds_m, 0.0)
+    sin_a = np.where(moving & ok[start], np.sin(grade[start]), 0.0)
     max_sin = float(options.get("max_abs_grade", 0.3))
-    return np.arcsin(np.clip(np.nan_to_num(sin_a), -max_sin, max_sin))
+    return np.arcsin(np.clip(sin_a, -max_sin, max_sin))
 
 
 @dataclass(frozen=True)
@@ -191,7 +213,7 @@ def prepare_drive(
         suspension_models: estimated road load per suspension level (may be empty).
         options: conf block ``replay``: ``smoothing`` (filters spec for the speed trace),
             ``grade_sources`` (order of preference, :func:`grade_preference`),
-            ``altitude_smoothing``, ``grade_min_speed_kmh``, ``max_abs_grade``,
+            ``altitude_window_m``, ``grade_min_speed_kmh``, ``max_abs_grade``,
             ``use_measured_neutral``, ``use_measured_brake``, ``min_valid_samples``,
             ``aux_standstill_min_samples``, ``idle_max_abs_torque_nm``.
         n_gears: gears of the vehicle (the logged gear is clipped to them).
