@@ -94,6 +94,9 @@ cycle_simulation:
       cross_validate: true        # k-fold by drive: a drive is replayed with the loss (and the
       folds: 5                    # blending) fitted on the drives of the other folds (<= 1: leave-one-out)
       drag: separate
+      regressor: logged           # slopes fitted against the logged torque (the demand of the
+                                  # speed trace carries the grade, acceleration and cornering
+                                  # errors: as regressor they bias the slopes) | model
 
 
       min_speed_kmh: 10.0
@@ -125,7 +128,10 @@ cycle_simulation:
     gearbox_drag_nm: null         # the replay only (gearbox_efficiency, gearbox_drag_nm,
     gearbox_drag_nm_per_krpm: null  # gearbox_drag_nm_per_krpm, rotor_inertia_kgm2)
     rotor_inertia_kgm2: null
-    smoothing: {method: none}     # speed trace (10 Hz samples); filters spec
+    smoothing: {method: savgol, window: 21, polyorder: 3}  # speed trace (10 Hz samples, 2.1 s):
+                                  # 0.03-0.1 km/h of CAN speed noise is 0.1-0.4 m/s^2 of
+                                  # acceleration noise per interval, whose driving half costs
+                                  # energy the braking half does not return; filters spec
     grade_sources: [altitude, flat]   # tried in order: altitude (GNSS), imu (pitch, biased by
                                   # the mounting), flat (drives.yml road_grade: flat); else none
     altitude_window_m: 200.0      # grade = slope of the GNSS altitude over this much road (local

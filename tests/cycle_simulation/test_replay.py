@@ -129,3 +129,26 @@ def test_gnss_altitude_noise_does_not_become_replayed_energy(primary, simulation
                                replay_params, 2).kin.speed_kmh > 10.0
         rms = np.sqrt(np.mean((grades[1] - grades[0])[moving] ** 2))
         assert rms < 0.002, (drive, rms)
+
+
+def test_can_speed_noise_does_not_become_replayed_energy(primary, simulation_params,
+                                                         replay_params):
+    """0.1 km/h of white noise on a 10 Hz CAN speed is 0.4 m/s^2 of acceleration noise per
+    interval (1000 N on these cars): its driving half costs energy that its braking half does
+    not return. With the conf's speed smoothing (``replay.smoothing``) the replay stays within
+    1 % of the noiseless one; without smoothing it is off by more than 5 %."""
+    from onroad.project_config import project_parameters
+
+    rng = np.random.default_rng(11)
+    speed = primary["vehicle_speed_kmh"]
+    noisy = primary.assign(vehicle_speed_kmh=(speed + rng.normal(0.0, 0.1, len(primary)))
+                           .where(speed > 0, speed).clip(lower=0.0))
+    est = estimated_parameters()
+    conf = {**replay_params,
+            "smoothing": project_parameters()["cycle_simulation"]["replay"]["smoothing"]}
+    base = _run(primary, simulation_params, conf, est)[1].set_index("drive")["error_pct"]
+    smoothed = _run(noisy, simulation_params, conf, est)[1].set_index("drive")["error_pct"]
+    raw = _run(noisy, simulation_params, replay_params, est)[1].set_index("drive")["error_pct"]
+    assert base.abs().max() < 1.0
+    assert (smoothed - base).abs().max() < 1.0, (smoothed - base).to_dict()
+    assert (raw - base).abs().min() > 5.0, (raw - base).to_dict()

@@ -180,3 +180,28 @@ def test_contract_columns_and_the_headline(simulation_params, replay_params):
     s = _stats(summary)
     assert s["headline_mean_abs_error_pct"] == pytest.approx(table["error_pct"][:2].abs().mean())
     assert s["mean_abs_error_no_grade_pct"] == pytest.approx(abs(table["error_pct"][2]))
+
+
+
+@pytest.mark.parametrize("regressor, recovered", [("logged", True), ("model", False)])
+def test_the_loss_slopes_are_fitted_against_the_logged_torque(simulation_params, replay_params,
+                                                              regressor, recovered):
+    """Errors in the demand must not enter the mesh efficiency and the torque gain. Here the
+    CAN speed carries 0.1 km/h of white noise (10 Hz): the demand's acceleration term is off by
+    ~100 N per 1-s row, while lift-off regeneration holds an almost constant torque. With the
+    logged torque as the regressor the noise sits in the fitted quantity and the fit recovers
+    mesh 0.98 / gain 1.00 within 0.5 %; with the demand as the regressor (errors in variables)
+    the regenerating slope is biased and the efficiency misses by more than that."""
+    primary = synthetic_primary(8, gearbox=(0.98, 0.6), liftoffs=(300.0, 600.0, 1100.0))
+    rng = np.random.default_rng(3)
+    speed = primary["vehicle_speed_kmh"]
+    primary = primary.assign(vehicle_speed_kmh=(speed + rng.normal(0.0, 0.1, len(primary)))
+                             .where(speed > 0, speed).clip(lower=0.0))
+    fit = {**replay_params["drivetrain_loss_fit"], "regressor": regressor}
+    replay = {**replay_params, "drivetrain_loss": "estimate", "drivetrain_loss_fit": fit}
+    _, details, summary, _ = _replay(primary, simulation_params, replay)
+    stats = _stats(summary)
+    eta, gain = stats["drivetrain_loss.gearbox_efficiency"], stats["drivetrain_loss.torque_gain"]
+    off = max(abs(eta - 0.98), abs(gain - 1.0))
+    print(regressor, eta, gain, details["error_pct"].abs().mean())
+    assert (off < 0.005) == recovered, (regressor, eta, gain)

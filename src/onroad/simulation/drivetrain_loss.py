@@ -12,7 +12,13 @@ road load and inertia ask for and ``T_logged`` the logged one:
 
 * ``a_pos = g / eta`` and ``a_neg = g * eta`` (driving and regenerating slopes) give the mesh
   efficiency ``eta`` and the torque-signal gain ``g`` (found from the load variation at a given
-  speed, so independent of any road-load error);
+  speed, so independent of any road-load error). ``regressor: logged`` (default) fits them
+  with the *logged* torque as the regressor, ``T - T_logged = (1/a - 1) T_logged+- - ...``:
+  the errors of the demand ``T`` (grade, acceleration from a noisy speed, cornering) are then
+  in the fitted quantity, not in the regressor. With the demand as the regressor
+  (``regressor: model``, the form above) they bias the slopes (errors in variables): a drive
+  coasting at zero torque with its recuperation off, or lift-off regeneration at an almost
+  constant torque, pulled ``a_neg`` 10-30 % low on the sample campaigns;
 * ``J`` the rotor inertia (from the acceleration variation);
 * ``drag(n) = d0 + d1 n + d2 n^2`` (n in 1000 1/min) the in-gear drag at the motor;
 * ``e(case, v)`` a free wheel-force offset per road-load case and speed cell: a *nuisance*
@@ -46,6 +52,9 @@ from onroad.simulation.vehicle_setup import VehicleSetup
 LOSS_COLUMNS = ("residual_nm", "t_pos_nm", "t_neg_nm", "n_krpm", "rotor_accel", "gear",
                 "wheel_to_motor_m", "case", "speed_kmh", "logged_nm")
 """Columns of the regression rows (:func:`loss_regressors`)."""
+REGRESSORS = ("logged", "model")
+"""``drivetrain_loss_fit.regressor``: what the slopes are fitted against (the logged torque, or
+the demand of the speed trace and the estimated road load)."""
 DRAG_SEPARATED = "separated from the road load (speeds driven in two gears)"
 DRAG_VEHICLE = "vehicle.yml gearbox_drag_nm"
 DRAG_WITH_ROAD_LOAD = ("fitted with the estimated road load (one gear: drag and road-load "
@@ -232,16 +241,22 @@ def fit_drivetrain_loss(
     notes: list[str] = []
     cells = _cells(data, float(options.get("nuisance_speed_step_kmh", 10.0)))
     separable = drag_separable(data, cells, int(options.get("min_cell_intervals", 20)))
+    regressor = str(options.get("regressor", "logged"))
+    if regressor not in REGRESSORS:
+        raise ValueError(f"replay.drivetrain_loss_fit.regressor must be one of {REGRESSORS}, "
+                         f"got {regressor!r} (conf/base/parameters_cycle_simulation.yml)")
     min_regen_nm = float(options.get("min_regen_torque_nm", 10.0))
-    n_regen = int((data["t_neg_nm"].to_numpy(float) < -min_regen_nm).sum())
+    regen_nm = data["logged_nm" if regressor == "logged" else "t_neg_nm"].to_numpy(float)
+    n_regen = int((regen_nm < -min_regen_nm).sum())
     fit_neg = n_regen >= int(options.get("min_regen_intervals", 200))
     if not fit_neg:
         notes.append("too little regeneration without the brake to fit the mesh efficiency "
                      "separately: eta = 1 assumed, the torque gain holds the mesh loss")
     drag = _drag_model(fixed, str(options.get("drag", "separate")), separable)
     x, y, lo, hi, names = _loss_design(data, cells, drag, fixed, fit_neg,
-                                       float(options.get("max_slope_change", 0.15)))
+                                       float(options.get("max_slope_change", 0.15)), regressor)
     c = dict(zip(names, _robust_fit(x, y, lo, hi, float(options.get("f_scale_nm", 2.0)))))
+    c = _as_slopes(c, regressor)
     eta, gain = _efficiency_and_gain(c, fixed.get("gearbox_efficiency"), fit_neg, notes)
     d = ((float(fixed["gearbox_drag_nm"]), 0.0, 0.0) if drag.mode == "fixed"
          else (0.0, 0.0, 0.0) if drag.mode == "none" else (c["d0"], c["d1"], c["d2"]))
@@ -285,13 +300,20 @@ def _loss_design(
     fixed: Mapping[str, float],
     fit_neg: bool,
     max_slope_change: float,
+    regressor: str = "logged",
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, tuple[str, ...]]:
     """The linear model ``x @ c = y``: design matrix, target (the torque residual, N m, less
     the known parts: a fixed drag and, with a fixed efficiency, its slopes), lower and upper
     bounds of ``c`` and the names of the named columns (slopes, ``rotor``, drag ``d0`` ...
-    ``d2``; the nuisance offsets per cell follow unnamed)."""
+    ``d2``; the nuisance offsets per cell follow unnamed). The slopes' regressor is the logged
+    torque (``regressor: logged``; their coefficients are then ``1/a - 1``, see
+    :func:`_as_slopes`) or the demand (``model``; coefficients ``a - 1``)."""
     y = data["residual_nm"].to_numpy(float)
-    t_pos, t_neg = data["t_pos_nm"].to_numpy(float), data["t_neg_nm"].to_numpy(float)
+    if regressor == "logged":  # residual = -(1/a - 1) T_logged: same algebra with -T_logged
+        logged = data["logged_nm"].to_numpy(float)
+        t_pos, t_neg = -np.maximum(logged, 0.0), -np.minimum(logged, 0.0)
+    else:
+        t_pos, t_neg = data["t_pos_nm"].to_numpy(float), data["t_neg_nm"].to_numpy(float)
     n_k = data["n_krpm"].to_numpy(float)
     if drag.mode == "fixed":
         y = y - float(fixed["gearbox_drag_nm"])
@@ -300,9 +322,10 @@ def _loss_design(
     # named columns with their bounds: slopes, rotor inertia, drag, nuisance offsets
     cols: dict[str, tuple[np.ndarray, float, float]] = {}
     if eta_fixed is not None:  # a_pos = g / eta, a_neg = g eta: one unknown, the gain g
-        eta = float(eta_fixed)
-        y = y - (t_pos * (1.0 / eta - 1.0) + t_neg * (eta - 1.0))
-        cols["slope"] = (t_pos / eta + t_neg * eta, -m, m)
+        eta = float(eta_fixed)  # (regressor logged: 1/a_pos = eta / g, 1/a_neg = 1 / (g eta))
+        e_pos, e_neg = (eta, 1.0 / eta) if regressor == "logged" else (1.0 / eta, eta)
+        y = y - (t_pos * (e_pos - 1.0) + t_neg * (e_neg - 1.0))
+        cols["slope"] = (t_pos * e_pos + t_neg * e_neg, -m, m)
     elif fit_neg:
         cols["slope_pos"] = (t_pos, -m, m)
         cols["slope_neg"] = (t_neg, -m, m)
@@ -324,6 +347,14 @@ def _loss_design(
         lo += [-np.inf] * labels.size
         hi += [np.inf] * labels.size
     return np.column_stack(blocks), y, np.asarray(lo, float), np.asarray(hi, float), tuple(cols)
+
+
+def _as_slopes(c: dict[str, float], regressor: str) -> dict[str, float]:
+    """The fitted coefficients with the slopes as ``a - 1``: with the logged torque as the
+    regressor they were fitted as ``1/a - 1``."""
+    if regressor != "logged":
+        return c
+    return {k: (1.0 / (1.0 + v) - 1.0 if k.startswith("slope") else v) for k, v in c.items()}
 
 
 def _robust_fit(x: np.ndarray, y: np.ndarray, lo: np.ndarray, hi: np.ndarray,
