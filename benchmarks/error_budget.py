@@ -44,7 +44,7 @@ PROJECT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(PROJECT / "src"))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from truth_cycles import project_context  # noqa: E402
-from onroad.simulation.shaft_torque import power_scale_of  # noqa: E402
+from onroad.pipelines.rlc_constant_speed.nodes import torque_on_shaft_axis  # noqa: E402
 
 G_MPS2 = 9.80665
 TRACE_COLUMNS = ("rolling_force_n", "aero_force_n", "cornering_drag_n", "grade_rad", "speed_kmh",
@@ -123,8 +123,7 @@ def sample_parts(method: str, samples: pd.DataFrame, t: pd.DataFrame, day: pd.Da
         zeros = {} if str(tp.get("torque_zero", "none")) == "none" else (torque_zero_nm or {})
         zero = samples["drive"].astype(str).map(zeros).fillna(0.0).to_numpy(float)
         logged = samples["motor_torque_nm"].to_numpy(float) - zero
-        if str(tp.get("torque_gain", "none")) == "calibration":
-            logged = logged / power_scale_of(power_calibration, torque_only=True)[0]
+        logged, _ = torque_on_shaft_axis(logged, tp, power_calibration)  # as the chain does
         parts["torque_n"] = (logged - true_t) * ratio * eta
     return parts
 

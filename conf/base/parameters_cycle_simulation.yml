@@ -104,7 +104,7 @@ cycle_simulation:
       shift_guard_intervals: 10   # intervals left out on each side of a gear change
       f_scale_nm: 2.0             # soft-L1 scale of the robust fit, N m
       min_intervals: 200          # fewer usable intervals: no loss model
-      max_slope_change: 0.15      # bound on |a - 1| of the driving / regenerating slopes
+      max_slope_change: 0.15      # bound on |1/a - 1| (regressor model: |a - 1|) of the slopes
       nuisance_speed_step_kmh: 10.0   # speed cells of the road-load nuisance term
       min_cell_intervals: 20      # 1-s rows per cell and gear for drag and road load to separate
       min_regen_intervals: 200    # rows regenerating beyond min_regen_torque_nm needed to fit

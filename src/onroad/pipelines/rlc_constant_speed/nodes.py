@@ -301,7 +301,7 @@ def compute_traction_force(data: RlcData, params: dict, vehicle: dict,
         if used:
             notes.append("torque zero offset (median CAN torque in neutral, N m): "
                          + ", ".join(f"{d} {offsets[d]:+.2f}" for d in used))
-    torque, gain_note = _on_shaft_axis(torque, params, power_calibration)
+    torque, gain_note = torque_on_shaft_axis(torque, params, power_calibration)
     notes.append(gain_note)
     drag = float(params.get("gearbox_drag_torque_nm", 0.0))
     if drag < 0:
@@ -330,7 +330,7 @@ def compute_traction_force(data: RlcData, params: dict, vehicle: dict,
     return replace(data, samples=out, funnel=funnel, notes=tuple(dict.fromkeys(notes)))
 
 
-def _on_shaft_axis(torque: np.ndarray, params: dict, power_calibration: dict | None
+def torque_on_shaft_axis(torque: np.ndarray, params: dict, power_calibration: dict | None
                    ) -> tuple[np.ndarray, str]:
     """The torque (N m) divided by the torque signal's gain where ``torque_gain: calibration``
     and the campaign's calibration gives one; the note saying what was done."""
