@@ -161,10 +161,17 @@ def main(argv: list[str] | None = None) -> int:
     from rich.console import Console
     from rich.table import Table
 
+    from onroad.sample import SampleError
+
     runs = []
     for spec in specs:
-        r = run_one(spec["family"], spec["seed"], args.workdir, args.scale, args.reuse,
-                    spec["variant"], spec["remove"])
+        try:
+            r = run_one(spec["family"], spec["seed"], args.workdir, args.scale, args.reuse,
+                        spec["variant"], spec["remove"])
+        except SampleError as exc:  # e.g. variants that cannot be combined: skip that run
+            print(f"{run_label({**spec, 'removed': spec['remove']})}: not generated ({exc})",
+                  flush=True)
+            continue
         status = "ok" if r["rc"] == 0 else f"FAILED (exit {r['rc']}, see {r['log']})"
         print(f"{run_label(r)}: {status} in {r['wall_s']:.0f} s", flush=True)
         runs.append(r)

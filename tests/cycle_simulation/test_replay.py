@@ -152,3 +152,26 @@ def test_can_speed_noise_does_not_become_replayed_energy(primary, simulation_par
     assert base.abs().max() < 1.0
     assert (smoothed - base).abs().max() < 1.0, (smoothed - base).to_dict()
     assert (raw - base).abs().min() > 5.0, (raw - base).to_dict()
+
+
+def test_drives_are_replayed_at_the_weighed_mass_not_the_test_mass(primary, simulation_params,
+                                                                   replay_params):
+    """The cycles run at the test mass TM; the campaign's own drives were driven at m_av, the
+    mean of vehicle.yml's weighings. Here TM is 3 % below the mass the drives were simulated
+    with: with the weighings the replay stays within 1 % and the details name the mass; with
+    TM alone every acceleration and climb is 3 % short, and every drive replays lower (by
+    0.25-0.55 % here, where regeneration returns most of the inertial energy; the loss fit of
+    the sample campaigns took the difference up as a torque gain of 4-6 %)."""
+    est = estimated_parameters()
+    true_mass = make_vehicle(2)["test_mass_kg"]
+
+    def replay(**masses):
+        vehicle = {**make_vehicle(2), "test_mass_kg": true_mass / 1.03, **masses}
+        return replay_drives(primary, vehicle, est, runs(est), simulation_params, replay_params)[1]
+
+    weighed = replay(test_mass_before_kg=true_mass, test_mass_after_kg=true_mass)
+    assert weighed["error_pct"].abs().max() < 1.0
+    assert weighed["mass_kg"].iloc[0] == pytest.approx(true_mass)
+    nominal = replay()
+    assert nominal["mass_kg"].iloc[0] == pytest.approx(true_mass / 1.03)
+    assert (weighed["error_pct"] - nominal["error_pct"]).min() > 0.2

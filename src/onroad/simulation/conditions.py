@@ -11,6 +11,11 @@ Sub-Annex 4 section 4.5.5::
     f0_drive = f0_ref / (1 + K0 (T - T_ref)),   f1 likewise
     f2_drive = f2_ref / K2(T, p),              K2 = (T / T_ref) (p_ref / p)
 
+and, where the estimate scaled f0 to the test mass (GTR 15 §4.5.4, ``f0 − K1 = f0·TM/m_av``),
+back to the mass the campaign was driven at: ``f0_drive = f0_ref / (1 + K0 (T − T_ref)) ·
+m_av / TM``. The wind correction w1 belongs to the day of the estimate's runs and is not put
+back (a replayed drive has its own wind).
+
 A drive without ambient values, or an estimate without a reference-conditions block, keeps the
 as-driven coefficients (and says so). Plain numerics.
 """
@@ -41,13 +46,15 @@ class ReferenceRoadLoad:
 
     Attributes: ``road_load`` (at the reference), ``reference`` (its conditions), ``k0_per_k``
     (the rolling-resistance temperature coefficient, 1/K), ``corrections`` (those the estimate
-    applied: only these are undone).
+    applied: only these are undone), ``mass_ratio`` (m_av / TM, the test-mass correction to
+    undo; 1 when the estimate did not apply it).
     """
 
     road_load: RoadLoad
     reference: ReferenceConditions
     k0_per_k: float = K0_DEFAULT_PER_K
     corrections: tuple[str, ...] = ("air_density", "rolling_resistance_temperature")
+    mass_ratio: float = 1.0
 
     def at(self, temperature_c: float | None, pressure_kpa: float | None) -> RoadLoad | None:
         """The road load at ambient ``temperature_c`` (degC) and ``pressure_kpa`` (kPa); None
@@ -66,7 +73,7 @@ class ReferenceRoadLoad:
                 return None
             f2 = f2 / air_density_correction_k2(float(temperature_c), float(pressure_kpa),
                                                 self.reference)
-        return RoadLoad(f0, f1, f2)
+        return RoadLoad(f0 * self.mass_ratio, f1, f2)
 
 
 def reference_road_load(model: Any) -> ReferenceRoadLoad | None:
@@ -89,10 +96,15 @@ def reference_road_load(model: Any) -> ReferenceRoadLoad | None:
         ref = ReferenceConditions(ref.name, float(block.get("temperature_c", ref.temperature_c)),
                                   float(block.get("pressure_kpa", ref.pressure_kpa)),
                                   ref.temperature_k)
-    k0 = (block.get("inputs") or {}).get("k0_per_k", K0_DEFAULT_PER_K)
-    corr = tuple(str(c) for c in block.get("corrections") or ())
-    corr = tuple(c for c in corr if c in ("air_density", "rolling_resistance_temperature"))
-    return ReferenceRoadLoad(rl, ref, float(k0), corr)
+    inputs = block.get("inputs") or {}
+    k0 = inputs.get("k0_per_k", K0_DEFAULT_PER_K)
+    applied = tuple(str(c) for c in block.get("corrections") or ())
+    corr = tuple(c for c in applied if c in ("air_density", "rolling_resistance_temperature"))
+    ratio = 1.0
+    tm, m_av = inputs.get("test_mass_kg"), inputs.get("average_mass_kg")
+    if "test_mass" in applied and tm and m_av and float(tm) > 0 and float(m_av) > 0:
+        ratio = float(m_av) / float(tm)
+    return ReferenceRoadLoad(rl, ref, float(k0), corr, ratio)
 
 
 def drive_ambient(temperature_c: np.ndarray | None,

@@ -20,6 +20,7 @@ from tqdm.auto import tqdm
 
 from onroad.campaign_facts import flat_drives
 from onroad.pipelines.cycle_simulation.settings import (
+    driven_mass,
     level_reference_road_loads,
     level_road_loads,
     regen_limit,
@@ -193,7 +194,9 @@ def replay_drives(
     drives_primary = on_shaft_torque_axis(drives_primary, power_scale)
     regen, regen_note = regen_limit(dict(replay.get("regeneration") or {}), vehicle, campaign_cases)
     sim = _replay_simulation(simulation, replay, regen, drives_primary)
-    setups = _setups(runs, vehicle, sim)
+    mass_kg, mass_note = driven_mass(vehicle)
+    log.info("replay: %s", mass_note)
+    setups = _setups(runs, {**dict(vehicle), "test_mass_kg": mass_kg}, sim)
     prepared, notes = _prepare(drives_primary, setups, _drive_road_loads(estimated, runs, replay),
                                replay, flat_drives(drives_meta), sim)
     if not prepared:
@@ -205,6 +208,7 @@ def replay_drives(
     regs = {d: loss_regressors(p, setups[r], opts) for d, (p, r) in prepared.items()}
     fits = _fold_fits(prepared, setups, regs, replay, fixed, opts)
     settings = {"idle_power_w": sim["idle_power_w"], "power_scale": power_scale,
+                "mass_kg": mass_kg,
                 "regen_max_power_w": regen.get("max_power_w"),
                 "regen_limit_source": regen_note}
     rows = _replay_rows(prepared, setups, fits, notes, settings,

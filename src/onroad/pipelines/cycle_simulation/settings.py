@@ -1,11 +1,12 @@
 """Settings the cycle runs and the replay share: road load per suspension level, the
-regeneration power limit."""
+regeneration power limit, the mass the campaign was driven at."""
 
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from typing import Any
 
+from onroad.rlc.reference import mass_during_test_kg
 from onroad.simulation.parameter_sets import road_load_from
 
 
@@ -63,3 +64,19 @@ def level_reference_road_loads(estimated: Mapping[str, Any],
                     out[level] = ref
                 break
     return out
+
+
+def driven_mass(vehicle: Mapping[str, Any]) -> tuple[float, str]:
+    """The mass the campaign's drives were driven at, kg, and a note: m_av, the mean of
+    vehicle.yml's weighings before and after the campaign (``test_mass_before_kg`` /
+    ``test_mass_after_kg``, :func:`onroad.rlc.reference.mass_during_test_kg`, as the road-load
+    pipelines use it), else ``test_mass_kg``. The cycles are simulated at the test mass TM;
+    a replay reproduces the campaign's own drives, whose inertial and climbing forces are those
+    of m_av (2-3 % above TM on the sample campaigns, where TM made every acceleration short
+    and the loss fit took the difference up as a torque gain)."""
+    m_av = mass_during_test_kg(vehicle)
+    weighed = any(vehicle.get(k) is not None for k in ("test_mass_before_kg",
+                                                       "test_mass_after_kg"))
+    source = ("the weighings before/after the campaign" if weighed else
+              "test_mass_kg (no weighing in vehicle.yml: the drives' own mass is assumed to be TM)")
+    return m_av, f"drives replayed at {m_av:.1f} kg, from {source}"
