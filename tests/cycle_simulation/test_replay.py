@@ -175,3 +175,25 @@ def test_drives_are_replayed_at_the_weighed_mass_not_the_test_mass(primary, simu
     nominal = replay()
     assert nominal["mass_kg"].iloc[0] == pytest.approx(true_mass / 1.03)
     assert (weighed["error_pct"] - nominal["error_pct"]).min() > 0.2
+
+
+def test_the_summary_gives_each_loss_parameters_range_over_the_folds(caplog):
+    """A drag the folds put anywhere between 2.9 and 6.0 N m (a short winter campaign) is not
+    determined by the campaign: the summary gives the range and the log says so; an efficiency
+    the folds agree on passes silently."""
+    import logging
+    import pandas as pd
+    from onroad.simulation.replay import loss_fold_ranges
+
+    details = pd.DataFrame({"gearbox_drag_nm": [2.9, 6.0, 5.1],
+                            "gearbox_efficiency": [0.97, 0.98, 0.975]})
+    overall = {"drivetrain_loss.gearbox_drag_nm": 2.8,
+               "drivetrain_loss.gearbox_efficiency": 0.975}
+    with caplog.at_level(logging.WARNING):
+        out = loss_fold_ranges(details, overall)
+    assert out["drivetrain_loss.gearbox_drag_nm.fold_min"] == 2.9
+    assert out["drivetrain_loss.gearbox_drag_nm.fold_max"] == 6.0
+    assert out["drivetrain_loss.gearbox_efficiency.fold_max"] == 0.98
+    assert "torque_gain" not in " ".join(out)
+    warned = [r.getMessage() for r in caplog.records]
+    assert len(warned) == 1 and "gearbox_drag_nm" in warned[0] and "does not determine" in warned[0]

@@ -31,6 +31,7 @@ from the campaign (:func:`estimate_idle_power_w`, W) and summarises the errors o
 
 from __future__ import annotations
 
+import logging
 from collections.abc import Mapping
 from typing import Any
 
@@ -44,6 +45,8 @@ from onroad.simulation.replay_signals import (
     standstill_power_w,  # noqa: F401  (public here before it moved to replay_signals)
 )
 from onroad.simulation.vehicle_setup import VehicleSetup
+
+log = logging.getLogger(__name__)
 
 ATTRIBUTION = ("shift_strategy", "road_load", "efficiency_map")
 
@@ -171,3 +174,27 @@ def summarise_replay(
     rows.append((f"dominant_parameter.{top}", shares[top], "%"))
     rows += [(k, v, "-") for k, v in (extra or {}).items()]
     return pd.DataFrame([(k, float(v), u) for k, v, u in rows], columns=cols)
+
+
+LOSS_FOLD_PARAMETERS = ("gearbox_efficiency", "torque_gain", "gearbox_drag_nm",
+                        "rotor_inertia_kgm2")
+
+
+def loss_fold_ranges(details: pd.DataFrame, overall: Mapping[str, float]) -> dict[str, float]:
+    """``drivetrain_loss.<name>.fold_min`` / ``.fold_max``: the range of each fitted loss
+    parameter over the folds (the per-drive values of ``details``). Where the folds disagree by
+    more than the overall value (``overall``: ``drivetrain_loss.<name>``), the campaign does not
+    determine the parameter well, and a warning says so."""
+    out: dict[str, float] = {}
+    for name in LOSS_FOLD_PARAMETERS:
+        if name not in details or f"drivetrain_loss.{name}" not in overall:
+            continue
+        lo, hi = float(details[name].min()), float(details[name].max())
+        out[f"drivetrain_loss.{name}.fold_min"], out[f"drivetrain_loss.{name}.fold_max"] = lo, hi
+        value = abs(float(overall[f"drivetrain_loss.{name}"]))
+        if hi - lo > value > 0:
+            log.warning("replay: the folds' %s ranges %.4g..%.4g around %.4g: the campaign does "
+                        "not determine it well (short or few drives, few speeds driven in two "
+                        "gears)", name, lo, hi, value)
+    return out
+

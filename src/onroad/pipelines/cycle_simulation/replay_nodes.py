@@ -20,6 +20,7 @@ from tqdm.auto import tqdm
 
 from onroad.campaign_facts import flat_drives
 from onroad.pipelines.cycle_simulation.settings import (
+    DriveRoadLoads,
     driven_mass,
     level_reference_road_loads,
     level_road_loads,
@@ -33,7 +34,7 @@ from onroad.simulation.blending import (
     liftoff_force_n,
     recuperation_label,
 )
-from onroad.simulation.conditions import drive_ambient, reference_road_load
+from onroad.simulation.conditions import reference_road_load
 from onroad.simulation.drivetrain_loss import (
     DrivetrainLoss,
     fit_drivetrain_loss,
@@ -42,7 +43,12 @@ from onroad.simulation.drivetrain_loss import (
 )
 from onroad.simulation.parameter_sets import MissingParameterError, build_setup
 from onroad.simulation.powertrain import simulate
-from onroad.simulation.replay import estimate_idle_power_w, replay_drive, summarise_replay
+from onroad.simulation.replay import (
+    estimate_idle_power_w,
+    loss_fold_ranges,
+    replay_drive,
+    summarise_replay,
+)
 from onroad.simulation.replay_intervals import DriveIntervals, ReplayError, prepare_drive
 from onroad.simulation.shaft_torque import on_shaft_torque_axis, power_scale_of
 from onroad.simulation.vehicle_setup import VehicleSetup
@@ -313,11 +319,15 @@ def _replay_rows(prepared: Mapping[str, tuple[DriveIntervals, str]],
 def _tables(details: pd.DataFrame, overall: Fitted, empty_blend: pd.DataFrame
             ) -> tuple[pd.DataFrame, pd.DataFrame, pd.DataFrame, pd.DataFrame]:
     """``(drive_replay, details, summary, regen_blending)`` from the per-drive rows: the summary
-    with the overall drivetrain loss, the blending table of the overall fit."""
+    with the overall drivetrain loss and the range of each loss parameter over the folds
+    (``drivetrain_loss.<name>.fold_min`` / ``.fold_max``: where the folds disagree by more than
+    the overall value, the campaign does not determine it, and the log says so), the blending
+    table of the overall fit."""
     extra = {}
     if overall.loss is not None:
         extra = {f"drivetrain_loss.{k}": v for k, v in overall.loss.as_dict().items()
                  if isinstance(v, (int, float))}
+        extra.update(loss_fold_ranges(details, extra))
     table = details[list(DRIVE_REPLAY_COLUMNS)].copy()
     blend = overall.blend.to_frame() if overall.blend is not None else empty_blend
     return table, details, summarise_replay(details, extra), blend
@@ -340,41 +350,6 @@ def _setups(runs: Mapping[str, Mapping[str, Any]], vehicle: Mapping[str, Any],
         except MissingParameterError as exc:
             log.warning("replay: drive mode %r cannot be replayed: %s", rname, exc)
     return setups
-
-
-@dataclass(frozen=True)
-class DriveRoadLoads:
-    """The estimated road loads a drive is replayed with: per level as driven (``levels``) and
-    at reference conditions (``reference``), the runs' own models at reference conditions
-    (``run_reference``), and ``mode``: ``drive`` (take the reference-condition models to each
-    drive's ambient conditions where possible) or ``as_driven``."""
-
-    levels: Mapping[str, Any]
-    reference: Mapping[str, Any]
-    run_reference: Mapping[str, Any]
-    mode: str = "drive"
-
-    def for_drive(self, d: pd.DataFrame, run: str, default: Any) -> tuple[dict, Any, str]:
-        """Level models, the run's default model and a note for one drive's rows ``d``."""
-        if self.mode != "drive" or not (self.reference or self.run_reference.get(run)):
-            return dict(self.levels), default, "as driven (no reference-conditions estimate)"
-        t, p = drive_ambient(d["ambient_temperature_c"].to_numpy(float)
-                             if "ambient_temperature_c" in d else None,
-                             d["ambient_pressure_kpa"].to_numpy(float)
-                             if "ambient_pressure_kpa" in d else None)
-        levels = dict(self.levels)
-        n_done = 0
-        for level, ref in self.reference.items():
-            at = ref.at(t, p)
-            if at is not None:
-                levels[level], n_done = at, n_done + 1
-        run_ref = self.run_reference.get(run)
-        run_at = run_ref.at(t, p) if run_ref is not None else None
-        if n_done == 0 and run_at is None:
-            return dict(self.levels), default, "as driven (the drive has no ambient values)"
-        where = "" if t is None else f" {t:.1f} degC"
-        where += "" if p is None else f" {p:.1f} kPa"
-        return levels, run_at if run_at is not None else default, f"at the drive's ambient{where}"
 
 
 def _prepare(drives_primary: pd.DataFrame, setups: Mapping[str, VehicleSetup],

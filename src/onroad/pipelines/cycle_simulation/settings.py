@@ -1,12 +1,17 @@
 """Settings the cycle runs and the replay share: road load per suspension level, the
-regeneration power limit, the mass the campaign was driven at."""
+regeneration power limit, the mass the campaign was driven at, the road loads a replayed
+drive uses at its own conditions."""
 
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 from typing import Any
 
+import pandas as pd
+
 from onroad.rlc.reference import mass_during_test_kg
+from onroad.simulation.conditions import drive_ambient
 from onroad.simulation.parameter_sets import road_load_from
 
 
@@ -80,3 +85,38 @@ def driven_mass(vehicle: Mapping[str, Any]) -> tuple[float, str]:
     source = ("the weighings before/after the campaign" if weighed else
               "test_mass_kg (no weighing in vehicle.yml: the drives' own mass is assumed to be TM)")
     return m_av, f"drives replayed at {m_av:.1f} kg, from {source}"
+
+
+@dataclass(frozen=True)
+class DriveRoadLoads:
+    """The estimated road loads a drive is replayed with: per level as driven (``levels``) and
+    at reference conditions (``reference``), the runs' own models at reference conditions
+    (``run_reference``), and ``mode``: ``drive`` (take the reference-condition models to each
+    drive's ambient conditions where possible) or ``as_driven``."""
+
+    levels: Mapping[str, Any]
+    reference: Mapping[str, Any]
+    run_reference: Mapping[str, Any]
+    mode: str = "drive"
+
+    def for_drive(self, d: pd.DataFrame, run: str, default: Any) -> tuple[dict, Any, str]:
+        """Level models, the run's default model and a note for one drive's rows ``d``."""
+        if self.mode != "drive" or not (self.reference or self.run_reference.get(run)):
+            return dict(self.levels), default, "as driven (no reference-conditions estimate)"
+        t, p = drive_ambient(d["ambient_temperature_c"].to_numpy(float)
+                             if "ambient_temperature_c" in d else None,
+                             d["ambient_pressure_kpa"].to_numpy(float)
+                             if "ambient_pressure_kpa" in d else None)
+        levels = dict(self.levels)
+        n_done = 0
+        for level, ref in self.reference.items():
+            at = ref.at(t, p)
+            if at is not None:
+                levels[level], n_done = at, n_done + 1
+        run_ref = self.run_reference.get(run)
+        run_at = run_ref.at(t, p) if run_ref is not None else None
+        if n_done == 0 and run_at is None:
+            return dict(self.levels), default, "as driven (the drive has no ambient values)"
+        where = "" if t is None else f" {t:.1f} degC"
+        where += "" if p is None else f" {p:.1f} kPa"
+        return levels, run_at if run_at is not None else default, f"at the drive's ambient{where}"
