@@ -86,6 +86,11 @@ cycle_simulation:
                                   # 99.5th percentile of regenerative motor power (W if a number)
       min_speed_kmh: 5.0
     aux_power_w: 0.0              # used only where aux_power_w is not logged
+    can_speed_scale:              # the CAN speed divided by its median ratio to the GNSS speed
+      method: gnss                # (the wheel-speed bias, ~1-3 %: a replay scales with it) | none
+      min_speed_kmh: 20.0         # samples above this GNSS speed count, km/h
+      min_samples: 600            # fewer: the CAN speed as logged
+      max_deviation: 0.05         # |scale - 1| beyond this: a mapping error, not applied
     idle_power_w: estimate        # W, or "estimate": median (U*I - P_aux) at |torque| <= idle_max_abs_torque_nm
     idle_max_abs_torque_nm: 2.0
     drivetrain_loss: estimate     # estimate: gearbox mesh/drag + rotor inertia fitted on the campaign's

@@ -197,3 +197,40 @@ def test_the_summary_gives_each_loss_parameters_range_over_the_folds(caplog):
     assert "torque_gain" not in " ".join(out)
     warned = [r.getMessage() for r in caplog.records]
     assert len(warned) == 1 and "gearbox_drag_nm" in warned[0] and "does not determine" in warned[0]
+
+
+def test_the_can_speed_is_scaled_by_the_gnss_speed(primary, simulation_params, replay_params):
+    """A CAN speed reading 1.5 % high (a nominal rolling radius; the GNSS speed has no such
+    bias) scales every replayed term: ~+3 % of energy. The campaign's scale median(v_CAN /
+    v_GNSS) is found within 0.05 % and divided out (replay within 1 %); ``method: none`` keeps
+    the error; without a GNSS speed the CAN speed is used as logged and the details say 1."""
+    est = estimated_parameters()
+    biased = primary.assign(speed_gnss_kmh=primary["vehicle_speed_kmh"],
+                            vehicle_speed_kmh=primary["vehicle_speed_kmh"] * 1.015)
+    scaled = _run(biased, simulation_params, replay_params, est)[1]
+    assert scaled["can_speed_scale"].iloc[0] == pytest.approx(1.015, abs=5e-4)
+    assert scaled["error_pct"].abs().max() < 1.0
+    off = {**replay_params, "can_speed_scale": {"method": "none"}}
+    raw = _run(biased, simulation_params, off, est)[1]
+    assert (raw["error_pct"] > 2.0).all(), raw["error_pct"].to_dict()
+    no_gnss = _run(biased.assign(speed_gnss_kmh=np.nan), simulation_params, replay_params, est)[1]
+    assert (no_gnss["can_speed_scale"] == 1.0).all()
+    assert np.allclose(no_gnss["error_pct"], raw["error_pct"])
+
+
+def test_a_can_speed_in_the_wrong_unit_is_named_not_scaled_away():
+    """A CAN speed in mph against a GNSS speed in km/h reads -38 %: a mapping error, not a wheel
+    bias. It is not divided out, and the note says what to check; too few GNSS samples, or an
+    unknown method, say so too."""
+    import pandas as pd
+    from onroad.simulation.speed_scale import can_speed_scale
+
+    v = np.linspace(25.0, 120.0, 2000)
+    scale, note = can_speed_scale(pd.DataFrame({"vehicle_speed_kmh": v / 1.609344,
+                                                "speed_gnss_kmh": v}))
+    assert scale == 1.0 and "-37.9 %" in note and "mapping error" in note
+    short = pd.DataFrame({"vehicle_speed_kmh": v[:100], "speed_gnss_kmh": v[:100]})
+    assert can_speed_scale(short) == (1.0, can_speed_scale(short)[1])
+    assert "100 samples" in can_speed_scale(short)[1]
+    with pytest.raises(ValueError, match="can_speed_scale.method"):
+        can_speed_scale(short, {"method": "wheel"})

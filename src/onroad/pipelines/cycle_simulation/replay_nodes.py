@@ -51,6 +51,7 @@ from onroad.simulation.replay import (
 )
 from onroad.simulation.replay_intervals import DriveIntervals, ReplayError, prepare_drive
 from onroad.simulation.shaft_torque import on_shaft_torque_axis, power_scale_of
+from onroad.simulation.speed_scale import can_speed_scale
 from onroad.simulation.vehicle_setup import VehicleSetup
 
 log = logging.getLogger(__name__)
@@ -178,7 +179,9 @@ def replay_drives(
     ``replay.regeneration`` (power limit from vehicle.yml, else the campaign's), the brake
     blending estimated from the campaign, each drive's lift-off recuperation from its own log.
     The logged motor torque is divided by the campaign's ``power_calibration`` (the maps' torque
-    axis, :mod:`onroad.simulation.shaft_torque`).
+    axis, :mod:`onroad.simulation.shaft_torque`), the CAN speed by its scale against the GNSS
+    speed (``replay.can_speed_scale``, :mod:`onroad.simulation.speed_scale`), and the drives
+    are replayed at the mass they were driven at (:func:`driven_mass`).
     Standby power: ``replay.idle_power_w`` (``estimate``: from the campaign). In-gear drivetrain
     loss: ``replay.drivetrain_loss`` (``estimate``: fitted). Loss and blending of a drive are
     fitted on the drives of the other folds (``drivetrain_loss_fit.folds``; ``cross_validate:
@@ -198,6 +201,11 @@ def replay_drives(
     power_scale, scale_note = power_scale_of(power_calibration)
     log.info("replay: %s", scale_note)
     drives_primary = on_shaft_torque_axis(drives_primary, power_scale)
+    speed_scale, speed_note = can_speed_scale(drives_primary, replay.get("can_speed_scale"))
+    log.info("replay: %s", speed_note)
+    if speed_scale != 1.0:
+        drives_primary = drives_primary.assign(
+            vehicle_speed_kmh=drives_primary["vehicle_speed_kmh"] / speed_scale)
     regen, regen_note = regen_limit(dict(replay.get("regeneration") or {}), vehicle, campaign_cases)
     sim = _replay_simulation(simulation, replay, regen, drives_primary)
     mass_kg, mass_note = driven_mass(vehicle)
@@ -214,7 +222,7 @@ def replay_drives(
     regs = {d: loss_regressors(p, setups[r], opts) for d, (p, r) in prepared.items()}
     fits = _fold_fits(prepared, setups, regs, replay, fixed, opts)
     settings = {"idle_power_w": sim["idle_power_w"], "power_scale": power_scale,
-                "mass_kg": mass_kg,
+                "mass_kg": mass_kg, "can_speed_scale": speed_scale,
                 "regen_max_power_w": regen.get("max_power_w"),
                 "regen_limit_source": regen_note}
     rows = _replay_rows(prepared, setups, fits, notes, settings,
