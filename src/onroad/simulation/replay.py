@@ -197,4 +197,3 @@ def loss_fold_ranges(details: pd.DataFrame, overall: Mapping[str, float]) -> dic
                         "not determine it well (short or few drives, few speeds driven in two "
                         "gears)", name, lo, hi, value)
     return out
-

@@ -13,7 +13,6 @@ interpolated across a gap.
 
 from __future__ import annotations
 
-import logging
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
@@ -35,9 +34,6 @@ from onroad.simulation.replay_signals import (
     logged_pedal,
     suspension_levels,
 )
-
-log = logging.getLogger(__name__)
-
 
 class ReplayError(ValueError):
     """A drive that cannot be replayed (missing columns, too few valid samples)."""
@@ -145,10 +141,6 @@ def _altitude_grade(d: pd.DataFrame, x: np.ndarray, ok: np.ndarray, start: np.nd
     altitude noise into about 1 % grade noise (240 N on a 2.5 t car) even after smoothing; the
     regression over 200 m leaves about 0.1 %.
     """
-    if "altitude_smoothing" in options:
-        log.warning("replay.altitude_smoothing is no longer read: the grade is the altitude's "
-                    "slope over replay.altitude_window_m of road (conf/base/"
-                    "parameters_cycle_simulation.yml)")
     window_m = float(options.get("altitude_window_m", 200.0))
     t = d["time_s"].to_numpy(float)
     v = np.nan_to_num(d["vehicle_speed_kmh"].to_numpy(float), nan=0.0)

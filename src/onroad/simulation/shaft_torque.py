@@ -25,8 +25,8 @@ import pandas as pd
 def power_scale_of(record: Mapping[str, Any] | None, torque_only: bool = False
                    ) -> tuple[float, str]:
     """``(k, note)`` from the campaign's power-calibration record (dataset ``power_calibration``,
-    :func:`onroad.pipelines.efficiency_map.campaign_calibration.calibration_record`); ``k`` = 1 with a
-    note saying why when none was applied.
+    :func:`onroad.pipelines.efficiency_map.campaign_calibration.calibration_record`); ``k`` = 1
+    with a note saying why when none was applied.
 
     ``torque_only``: for a consumer that needs the torque signal's gain alone (the wheel force
     of the constant-speed road load). With a motor speed derived from the vehicle speed, ``k``

@@ -198,6 +198,10 @@ def replay_drives(
     drive replayed (:func:`_replay_rows`) and the tables (:func:`_tables`).
     """
     empty_blend = pd.DataFrame(columns=list(BLEND_TABLE_COLUMNS))
+    if "altitude_smoothing" in replay:
+        log.warning("replay.altitude_smoothing is no longer read: the grade is the altitude's "
+                    "slope over replay.altitude_window_m of road (conf/base/"
+                    "parameters_cycle_simulation.yml)")
     power_scale, scale_note = power_scale_of(power_calibration)
     log.info("replay: %s", scale_note)
     drives_primary = on_shaft_torque_axis(drives_primary, power_scale)

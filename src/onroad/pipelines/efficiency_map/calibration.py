@@ -47,7 +47,6 @@ in the torque and stay in the loss. Plain numerics: no Kedro.
 
 from __future__ import annotations
 
-import logging
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
@@ -57,13 +56,7 @@ import pandas as pd
 
 from onroad.physics.units import rpm_to_radps
 from onroad.simulation.loss_model import TERMS, loss_basis
-from onroad.pipelines.efficiency_map.selection import (
-    check_battery_sign,
-    gear_of,
-    near_shift,
-    rate_per_s,
-    sorted_by_drive_time,
-)
+from onroad.pipelines.efficiency_map.selection import near_shift, rate_per_s
 from onroad.pipelines.efficiency_map.state import EfficiencyMapError
 from onroad.pipelines.efficiency_map.timing import (
     speed_is_derived,
@@ -76,8 +69,6 @@ FALLBACKS = ("loss_model", "none")
 """``fallback`` with too few cells driven both ways: one smooth loss model per gear, or none."""
 SAMPLE_COLUMNS = ("gear", "torque_nm", "speed_rpm", "mech_w", "torque_rate_w", "speed_rate_w",
                   "electrical_w")
-log = logging.getLogger(__name__)
-
 DEFAULTS: dict[str, Any] = {
     "method": "estimate", "cell_speed_rpm": 500.0, "cell_torque_nm": 10.0,
     "min_abs_torque_nm": 5.0, "min_motor_speed_rpm": 300.0, "min_cell_samples": 20,

@@ -54,13 +54,13 @@ def estimated_with(params: Mapping[str, Any]) -> dict[str, Any]:
     return json.loads(json.dumps(blocks, sort_keys=True, default=str))
 
 
-def calibration_record(cal: PowerCalibration, params: Mapping[str, Any] | None = None
+def calibration_record(cal: PowerCalibration, with_params: Mapping[str, Any] | None = None
                        ) -> dict[str, Any]:
     """A calibration as a JSON-ready dict (dataset ``power_calibration``). NaN becomes None.
     The status is ``calibration_status``: a record with ``status: not_estimated`` would read
     as a case that was not estimated and skip its consumers
-    (:func:`onroad.estimation.as_not_estimated`). ``params``: the ``select_gear_samples`` block
-    it was estimated with (``estimated_with``; None: no case can take the record as its own)."""
+    (:func:`onroad.estimation.as_not_estimated`). ``with_params``: the parameters it was
+    estimated with (:func:`estimated_with`; None: no case can take the record as its own)."""
     se = float(cal.power_scale_se)
     record = {"calibration_status": cal.status, "applied": cal.applied,
               "power_scale": float(cal.power_scale),
@@ -69,8 +69,8 @@ def calibration_record(cal: PowerCalibration, params: Mapping[str, Any] | None =
               "speed_source": cal.speed_source, "loss_surface": cal.loss_surface,
               "n_samples": int(cal.n_samples), "n_shared_cells": int(cal.n_shared_cells),
               "reason": cal.reason, "note": cal.note()}
-    if params is not None:
-        record["estimated_with"] = estimated_with(params)
+    if with_params is not None:
+        record["estimated_with"] = dict(with_params)
     return record
 
 
@@ -121,7 +121,7 @@ def campaign_power_calibration(primary: pd.DataFrame, vehicle: dict[str, Any],
             calibration = PowerCalibration(status="not_estimated", reason=str(exc))
     log.info("power calibration of the campaign: %s", calibration.note())
     try:
-        estimated_with(params)
+        with_params = estimated_with(params)
     except EfficiencyMapError:  # invalid block: the map cases say so; none takes this record
-        return calibration_record(calibration)
-    return calibration_record(calibration, params)
+        with_params = None
+    return calibration_record(calibration, with_params)

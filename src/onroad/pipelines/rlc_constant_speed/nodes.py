@@ -331,7 +331,7 @@ def compute_traction_force(data: RlcData, params: dict, vehicle: dict,
 
 
 def torque_on_shaft_axis(torque: np.ndarray, params: dict, power_calibration: dict | None
-                   ) -> tuple[np.ndarray, str]:
+                         ) -> tuple[np.ndarray, str]:
     """The torque (N m) divided by the torque signal's gain where ``torque_gain: calibration``
     and the campaign's calibration gives one; the note saying what was done."""
     how = str(params.get("torque_gain", "none"))

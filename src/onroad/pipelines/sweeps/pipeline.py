@@ -81,7 +81,7 @@ def sweep_pipeline(name: str, block: dict[str, Any], params: dict[str, Any]) -> 
         parameters={"params:sweep": f"params:sweeps.{name}", "params:base_params": f"params:{algorithm}.{base_case}"},
         tags=["sweeps"],
     )
-    if "power_calibration" in algo.extras:  # the constant-speed wheel force reads it
+    if "power_calibration" in algo.extras:  # the map selection and the constant-speed force
         pipe += Pipeline([power_calibration_node()])
     return pipe
 
