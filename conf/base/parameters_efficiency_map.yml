@@ -58,6 +58,11 @@ efficiency_map:
       eta_max: null                # fraction 0..1.5, or null
     normalise_operating_points:
       scale: vehicle               # vehicle (max_motor_speed_rpm, max_motor_torque_nm) | data
+      positions: neighbours        # sample (the seed: where each sample was logged) | neighbours (the
+                                   # mean operating point of the samples position_lag_samples before
+                                   # and after it: the logged torque's noise is in the sample's loss
+                                   # power too; docs/efficiency_map.md "Errors in variables")
+      position_lag_samples: 2      # 10 Hz samples; beyond the reach of the smooth stage's filter
     smooth_operating_plane:
       quantity: loss               # loss (the loss power U*I - P_aux - T*w, W) | efficiency (the seed)
       spec: {method: idw, power: 0.8, neighbours: 20, min_distance: 0.001}   # Table 4.6 id 7 (IDW0.8_20)

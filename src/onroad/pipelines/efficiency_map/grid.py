@@ -11,6 +11,7 @@ import pandas as pd
 
 from onroad.fitting.surface import cell_estimates
 from onroad.physics.units import rpm_to_radps
+from onroad.pipelines.efficiency_map.positions import PLANE_COLUMNS
 from onroad.pipelines.efficiency_map.state import (
     MAP_COLUMNS,
     EfficiencyMapError,
@@ -253,8 +254,10 @@ def build_high_fidelity_grid(state: MapState, params: dict[str, Any]) -> MapStat
     _require(params, ("speed_step_rpm", "torque_step_nm", "min_samples_per_cell",
                       "plane_min_spread_steps"))
     s = state.samples
-    speed = s["motor_speed_rpm"].to_numpy(dtype=float)
-    torque = s["motor_torque_nm"].to_numpy(dtype=float)
+    # the samples' places in the plane (normalise_operating_points; logged where not set)
+    speed, torque = (s[PLANE_COLUMNS[c]] if PLANE_COLUMNS[c] in s else s[c]
+                     for c in ("motor_speed_rpm", "motor_torque_nm"))
+    speed, torque = speed.to_numpy(dtype=float), torque.to_numpy(dtype=float)
     sa, ta = _node_axes(speed, torque, params)
     nb = _neighbourhood(speed, torque, sa, ta, params)
     eta_s = nb.tiled(s, "efficiency_smoothed")

@@ -29,6 +29,7 @@ from onroad.pipelines.efficiency_map.calibration import (
 from onroad.pipelines.efficiency_map.evaluation import compare_points, comparison_metrics
 from onroad.signals.segment_smoothing import smooth_by_segment
 from onroad.pipelines.efficiency_map.grid import build_high_fidelity_grid
+from onroad.pipelines.efficiency_map.positions import POSITIONS, plane_positions
 from onroad.pipelines.efficiency_map.selection import (
     check_battery_sign,
     gear_of,
@@ -326,14 +327,29 @@ def limit_efficiency(state: MapState, params: dict[str, Any]) -> MapState:
 def normalise_operating_points(
     state: MapState, params: dict[str, Any], vehicle: dict[str, Any]
 ) -> MapState:
-    """Normalise speed and torque (seed 3.3.2: divide by their maxima) for the 2-D steps.
+    """Place the samples in the plane and normalise speed and torque (seed 3.3.2: divide by
+    their maxima) for the 2-D steps.
 
-    ``scale: vehicle`` divides by ``max_motor_speed_rpm`` and ``max_motor_torque_nm`` of
-    vehicle.yml (the same plane for every configuration); ``scale: data`` by the selection's
-    largest ``|speed|`` and ``|torque|``. Regen torques stay negative.
+    ``positions``: ``sample`` (the seed: where each sample was logged) or ``neighbours`` (the
+    mean operating point of the samples ``position_lag_samples`` before and after it; the
+    logged torque's noise is in the sample's loss power too, see :mod:`.positions`); the place
+    is in ``plane_speed_rpm`` / ``plane_torque_nm``. ``scale: vehicle`` divides by
+    ``max_motor_speed_rpm`` and ``max_motor_torque_nm`` of vehicle.yml (the same plane for
+    every configuration); ``scale: data`` by the selection's largest ``|speed|`` and
+    ``|torque|``. Regen torques stay negative.
     """
     how = params.get("scale", "vehicle")
-    s = state.samples.copy()
+    where = params.get("positions", "sample")
+    if where not in POSITIONS:
+        raise EfficiencyMapError(
+            f"efficiency_map.normalise_operating_points.positions must be one of {POSITIONS}, "
+            f"got {where!r}")
+    lag = params.get("position_lag_samples", 2)
+    if isinstance(lag, bool) or not isinstance(lag, int) or lag < 1:
+        raise EfficiencyMapError(
+            "efficiency_map.normalise_operating_points.position_lag_samples must be an integer "
+            f">= 1 (10 Hz samples), got {lag!r}")
+    s = plane_positions(state.samples, where, lag)
     if how == "vehicle":
         ss, ts = float(vehicle["max_motor_speed_rpm"]), float(vehicle["max_motor_torque_nm"])
     elif how == "data":
@@ -344,8 +360,8 @@ def normalise_operating_points(
             f"efficiency_map.normalise_operating_points.scale must be 'vehicle' or 'data', "
             f"got {how!r}"
         )
-    s["speed_norm"] = s["motor_speed_rpm"].to_numpy(dtype=float) / ss
-    s["torque_norm"] = s["motor_torque_nm"].to_numpy(dtype=float) / ts
+    s["speed_norm"] = s["plane_speed_rpm"].to_numpy(dtype=float) / ss
+    s["torque_norm"] = s["plane_torque_nm"].to_numpy(dtype=float) / ts
     return state.evolve(
         "normalise_operating_points", samples=s, speed_scale_rpm=ss, torque_scale_nm=ts
     )

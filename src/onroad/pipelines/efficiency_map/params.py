@@ -80,6 +80,8 @@ class NormaliseOperatingPoints(StageParams):
     """``normalise_operating_points``."""
 
     scale: str | None = None
+    positions: str | None = None
+    position_lag_samples: int | None = None
 
 
 class SmoothOperatingPlane(StageParams):
