@@ -44,12 +44,25 @@ CALIBRATION_COLUMNS = ("drive", "time_s", "motor_torque_nm", "motor_speed_rpm",
 """Columns of ``drives_primary`` the campaign's calibration needs (else: not estimated)."""
 
 
+def calibration_block(params: Mapping[str, Any]) -> Mapping[str, Any]:
+    """The ``power_calibration`` block of a ``select_gear_samples`` block (none: ``method:
+    none``)."""
+    return params.get("power_calibration") or {"method": "none"}
+
+
+def without_flipped_drives(primary: pd.DataFrame, params: Mapping[str, Any]
+                           ) -> tuple[pd.DataFrame, list[str]]:
+    """``primary`` without the drives whose battery current has the wrong sign
+    (:func:`check_battery_sign` with the ``sign_check`` block of ``params``), and those drives."""
+    flipped = check_battery_sign(primary, params.get("sign_check") or {})
+    return primary[~primary["drive"].astype(str).isin(set(flipped))], flipped
+
+
 def estimated_with(params: Mapping[str, Any]) -> dict[str, Any]:
     """The parameters a calibration rests on (of a ``select_gear_samples`` block): its
     ``power_calibration`` block with the defaults filled in and the ``sign_check`` block, as
     plain JSON values. Raises :class:`EfficiencyMapError` for an invalid block."""
-    blocks = {"power_calibration": calibration_params(params.get("power_calibration")
-                                                      or {"method": "none"}),
+    blocks = {"power_calibration": calibration_params(calibration_block(params)),
               "sign_check": dict(params.get("sign_check") or {})}
     return json.loads(json.dumps(blocks, sort_keys=True, default=str))
 
@@ -111,12 +124,9 @@ def campaign_power_calibration(primary: pd.DataFrame, vehicle: dict[str, Any],
                                        reason=f"drives_primary has no {', '.join(missing)}")
     else:
         try:
-            flipped = set(check_battery_sign(primary, params.get("sign_check") or {}))
-            primary = primary[~primary["drive"].astype(str).isin(flipped)]
-            primary = sorted_by_drive_time(primary)
+            primary = sorted_by_drive_time(without_flipped_drives(primary, params)[0])
             calibration = estimate_power_calibration(
-                primary, vehicle, gear_of(primary, vehicle),
-                params.get("power_calibration") or {"method": "none"})
+                primary, vehicle, gear_of(primary, vehicle), calibration_block(params))
         except EfficiencyMapError as exc:  # e.g. every drive's battery sign flipped
             calibration = PowerCalibration(status="not_estimated", reason=str(exc))
     log.info("power calibration of the campaign: %s", calibration.note())

@@ -17,7 +17,6 @@ from onroad.pipelines.efficiency_map.state import (
     EfficiencyMapError,
     MapState,
     NoSamplesError,
-    empty_map_table,
 )
 
 logger = logging.getLogger(__name__)

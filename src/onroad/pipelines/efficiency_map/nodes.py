@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import logging
 from collections.abc import Mapping
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -21,202 +20,37 @@ import pandas as pd
 
 from onroad.fitting.surface import smooth_surface
 from onroad.physics.units import rpm_to_radps
-from onroad.pipelines.efficiency_map.campaign_calibration import shared_calibration
-from onroad.pipelines.efficiency_map.calibration import (
-    apply_power_calibration,
-    estimate_power_calibration,
-)
 from onroad.pipelines.efficiency_map.evaluation import compare_points, comparison_metrics
-from onroad.signals.segment_smoothing import smooth_by_segment
+from onroad.pipelines.efficiency_map.gear_selection import (
+    COLUMN_GROUPS,
+    calibrated,
+    operating_mask,
+    require,
+    segment_samples,
+    selection_case,
+    soc_window,
+    without_flipped_drives_noted,
+)
 from onroad.pipelines.efficiency_map.grid import build_high_fidelity_grid
 from onroad.pipelines.efficiency_map.positions import POSITIONS, plane_positions
-from onroad.pipelines.efficiency_map.selection import (
-    check_battery_sign,
-    gear_of,
-    near_shift,
-    sorted_by_drive_time,
-    transient,
-)
 from onroad.pipelines.efficiency_map.state import (
-    DIRECTIONS,
     EfficiencyMapError,
     MapState,
-    MissingGearError,
     NoSamplesError,
     empty_map_table,
 )
 from onroad.signals.filters import normalise_spec
-from onroad.signals.segments import label_segments
+from onroad.signals.segment_smoothing import smooth_by_segment
 from onroad.stages import Chain, Stage
 
 logger = logging.getLogger(__name__)
-
-COLUMN_GROUPS: dict[str, tuple[str, ...]] = {
-    "mechanical": ("motor_speed_rpm", "motor_torque_nm"),
-    "electrical": ("battery_current_a", "battery_voltage_v", "aux_power_w"),
-}
-COLUMN_GROUPS["all"] = COLUMN_GROUPS["mechanical"] + COLUMN_GROUPS["electrical"]
-"""Column groups of the time-domain smoothing (seed Table 4.5 "columns to smooth")."""
 
 PLANE_QUANTITIES = {"efficiency": ("efficiency", "efficiency_smoothed"),
                     "loss": ("loss_power_w", "loss_smoothed")}
 """What the 2-D smoothing smooths: the momentary efficiency or the loss power (W)."""
 
-_SAMPLE_COLUMNS = ("drive", "time_s", "gear", "soc_pct", *COLUMN_GROUPS["all"])
-
-
-def _require(params: Mapping[str, Any], keys: tuple[str, ...], stage: str) -> None:
-    missing = [k for k in keys if k not in params]
-    if missing:
-        raise EfficiencyMapError(
-            f"efficiency_map.{stage}: parameters {missing} missing "
-            "(conf/base/parameters_efficiency_map.yml)"
-        )
-
 
 # ------------------------------------------------------------------------------ selection
-@dataclass(frozen=True)
-class _Case:
-    """The case (gear x direction) a selection is for; names it in messages and warnings."""
-
-    gear: int
-    direction: str
-
-    @property
-    def name(self) -> str:
-        return f"gear{self.gear}_{self.direction}"
-
-    def warn(self, note: str) -> None:
-        logger.warning("efficiency_map gear%d_%s: %s", self.gear, self.direction, note)
-
-
-def _selection_case(primary: pd.DataFrame, params: dict[str, Any],
-                    vehicle: dict[str, Any]) -> _Case:
-    """Check the parameters, the vehicle's gears and the table's columns; the case."""
-    _require(params, ("gear", "direction", "soc_min_pct", "soc_max_pct"), "select_gear_samples")
-    case = _Case(int(params["gear"]), str(params["direction"]))
-    if case.direction not in DIRECTIONS:
-        raise EfficiencyMapError(
-            f"efficiency_map.select_gear_samples.direction must be one of {DIRECTIONS}, "
-            f"got {case.direction!r}"
-        )
-    n_gears = int(vehicle.get("n_gears", len(vehicle.get("gear_ratios", []))))
-    if not 1 <= case.gear <= n_gears:
-        msg = f"case {case.name}: vehicle {vehicle.get('name', '?')!r} has {n_gears} gear(s)"
-        raise MissingGearError(msg, advice="Check gear_ratios in vehicle.yml.")
-    missing = [c for c in _SAMPLE_COLUMNS if c not in primary.columns]
-    if missing:
-        raise EfficiencyMapError(f"drives_primary lacks columns {missing}")
-    return case
-
-
-def _without_flipped_drives(primary: pd.DataFrame, params: dict[str, Any],
-                            case: _Case) -> tuple[pd.DataFrame, tuple[str, ...]]:
-    """Leave out the drives whose battery current has the wrong sign; the note saying so."""
-    flipped = check_battery_sign(primary, params.get("sign_check") or {})
-    notes: tuple[str, ...] = ()
-    if flipped:
-        notes = (f"drives {', '.join(flipped)} left out: their battery current has the wrong "
-                 "sign (add `scale: -1` to hv_battery_current for them)",)
-        case.warn(notes[0])
-        primary = primary[~primary["drive"].astype(str).isin(flipped)]
-    return primary, notes
-
-
-def _calibrated(primary: pd.DataFrame, params: dict[str, Any], vehicle: dict[str, Any],
-                case: _Case, record: Mapping[str, Any] | None
-                ) -> tuple[pd.DataFrame, np.ndarray, Any]:
-    """Sort by drive and time, find each sample's gear, apply the power calibration (the
-    campaign's ``record`` unless the case overrides its parameters; then the case's own
-    estimate): ``(primary, gear, calibration)``."""
-    primary = sorted_by_drive_time(primary)
-    gear = gear_of(primary, vehicle)
-    calibration = shared_calibration(record, params)
-    if calibration is None:
-        calibration = estimate_power_calibration(
-            primary, vehicle, gear, params.get("power_calibration") or {"method": "none"})
-    primary = apply_power_calibration(primary, calibration)
-    if calibration.status == "not_estimated":
-        case.warn(calibration.note())
-    return primary, gear, calibration
-
-
-def _operating_mask(primary: pd.DataFrame, gear: np.ndarray, params: dict[str, Any],
-                    case: _Case) -> np.ndarray:
-    """Samples in the gear, not in neutral or a dropout, at ``>= min_motor_speed_rpm`` with
-    the direction's torque (``|T| >= min_torque_nm``, N m) and a finite battery current and
-    voltage."""
-    speed_rpm = primary["motor_speed_rpm"].to_numpy(dtype=float)
-    torque_nm = primary["motor_torque_nm"].to_numpy(dtype=float)
-    t_min_nm = float(params.get("min_torque_nm", 0.0))
-    in_gear = gear == case.gear
-    if not in_gear.any():
-        raise NoSamplesError(
-            f"case {case.name}: drives_primary has no sample in gear "
-            f"{case.gear} (gears seen: {sorted(set(gear[np.isfinite(gear)].astype(int)))}); "
-            "drive that gear to get its map"
-        )
-    ok = in_gear & ~primary["neutral"].fillna(False).to_numpy(dtype=bool)
-    ok &= ~primary["gap"].fillna(False).to_numpy(dtype=bool)
-    ok &= speed_rpm >= float(params.get("min_motor_speed_rpm", 0.0))
-    ok &= (torque_nm >= t_min_nm) if case.direction == "motoring" else (torque_nm <= -t_min_nm)
-    for c in ("battery_current_a", "battery_voltage_v"):
-        ok &= np.isfinite(primary[c].to_numpy(dtype=float))
-    if not ok.any():
-        raise NoSamplesError(
-            f"case {case.name}: {int(in_gear.sum())} samples in gear "
-            f"{case.gear}, none with {case.direction} torque (|T| >= {t_min_nm} N m) at "
-            f">= {params.get('min_motor_speed_rpm', 0)} 1/min"
-        )
-    return ok
-
-
-def _soc_window(primary: pd.DataFrame, ok: np.ndarray, params: dict[str, Any],
-                case: _Case) -> tuple[np.ndarray, tuple[str, ...]]:
-    """``ok`` samples with ``soc_min_pct <= SOC <= soc_max_pct`` (%; not applied on drives
-    without a logged SOC, with a note saying so)."""
-    soc = primary["soc_pct"].to_numpy(dtype=float)
-    notes: tuple[str, ...] = ()
-    lo, hi = float(params["soc_min_pct"]), float(params["soc_max_pct"])
-    soc_logged = pd.Series(np.isfinite(soc)).groupby(primary["drive"].to_numpy()).transform(
-        "any").to_numpy(bool)
-    if not soc_logged.all():  # hv_battery_soc not logged on some drives: no window there
-        unlogged = sorted({str(d) for d in primary.loc[~soc_logged, "drive"].unique()})
-        notes = (f"hv_battery_soc not logged on {', '.join(unlogged)}: the SOC window "
-                 f"{lo:g}..{hi:g} % is not applied there",)
-        case.warn(notes[-1])
-        soc = np.where(soc_logged, soc, 0.5 * (lo + hi))
-    in_soc = ok & (soc >= lo) & (soc <= hi)
-    if not in_soc.any():
-        seen = soc[ok & np.isfinite(soc)]
-        rng = f"{seen.min():.1f}..{seen.max():.1f} %" if seen.size else "no SOC values"
-        raise NoSamplesError(
-            f"case {case.name}: the SOC window soc_min_pct={lo} .. "
-            f"soc_max_pct={hi} removes all {int(ok.sum())} samples (their SOC: {rng}); widen "
-            "the window in parameters_efficiency_map.yml"
-        )
-    return in_soc, notes
-
-
-def _segment_samples(primary: pd.DataFrame, gear: np.ndarray, in_soc: np.ndarray,
-                     params: dict[str, Any], case: _Case) -> pd.DataFrame:
-    """Drop samples near a gear change or in a torque transient; the contiguous runs of
-    ``>= min_segment_samples`` become ``segment`` s; the selected samples' table."""
-    keep = in_soc & ~near_shift(primary, gear, float(params.get("exclude_around_shift_s", 0.0)))
-    keep &= ~transient(primary, params.get("max_torque_rate_nm_per_s"))
-    seg = label_segments(primary, keep, min_samples=int(params.get("min_segment_samples", 1)))
-    rows = seg.to_numpy() >= 0
-    if not rows.any():
-        raise NoSamplesError(
-            f"case {case.name}: no contiguous run of "
-            f">= {params.get('min_segment_samples')} samples away from gear changes"
-        )
-    samples = primary.loc[rows, list(_SAMPLE_COLUMNS)].copy()
-    samples["segment"] = seg.to_numpy()[rows]
-    samples["aux_power_w"] = samples["aux_power_w"].astype(float)
-    return samples.reset_index(drop=True)
-
-
 def select_gear_samples(
     primary: pd.DataFrame, params: dict[str, Any], vehicle: dict[str, Any],
     power_calibration: Mapping[str, Any] | None = None,
@@ -233,18 +67,18 @@ def select_gear_samples(
     the case's ``power_calibration`` and ``sign_check`` blocks are the ones it was estimated
     with; otherwise (or None) the case estimates its own.
 
-    Steps: :func:`_selection_case` (parameters, gears, columns) -> :func:`_without_flipped_drives`
-    -> :func:`_calibrated` (order, gear, power calibration) -> :func:`_operating_mask` ->
-    :func:`_soc_window` -> :func:`_segment_samples`.
+    Steps (:mod:`.gear_selection`): :func:`selection_case` (parameters, gears, columns) ->
+    :func:`without_flipped_drives_noted` -> :func:`calibrated` (order, gear, power calibration)
+    -> :func:`operating_mask` -> :func:`soc_window` -> :func:`segment_samples`.
     """
-    case = _selection_case(primary, params, vehicle)
-    primary, notes = _without_flipped_drives(primary, params, case)
-    primary, gear, calibration = _calibrated(primary, params, vehicle, case, power_calibration)
+    case = selection_case(primary, params, vehicle)
+    primary, notes = without_flipped_drives_noted(primary, params, case)
+    primary, gear, calibration = calibrated(primary, params, vehicle, case, power_calibration)
     notes = (*notes, calibration.note())
-    ok = _operating_mask(primary, gear, params, case)
-    in_soc, soc_notes = _soc_window(primary, ok, params, case)
+    ok = operating_mask(primary, gear, params, case)
+    in_soc, soc_notes = soc_window(primary, ok, params, case)
     notes = (*notes, *soc_notes)
-    samples = _segment_samples(primary, gear, in_soc, params, case)
+    samples = segment_samples(primary, gear, in_soc, params, case)
     return MapState(case.gear, case.direction, pd.DataFrame(), notes=notes,
                     calibration=calibration).evolve(
         "select_gear_samples", samples=samples
@@ -303,7 +137,7 @@ def limit_efficiency(state: MapState, params: dict[str, Any]) -> MapState:
     of the low-load samples on one side (at 5 N m the momentary regen efficiency scatters from
     below 0 to above 1) and biases those cells by several points.
     """
-    _require(params, ("eta_min", "eta_max"), "limit_efficiency")
+    require(params, ("eta_min", "eta_max"), "limit_efficiency")
     if params["eta_min"] is None and params["eta_max"] is None:
         return state.evolve("limit_efficiency", samples=state.samples)
     lo = -np.inf if params["eta_min"] is None else float(params["eta_min"])
