@@ -5,6 +5,9 @@ One run per drive mode the campaign drove (``campaign_cases``). For each run and
 * **road load**: a coastdown estimate (the mode's auto-levelling compound, else the level the
   mode drives at, else ``fixed_level``), else a constant-speed estimate (the mode's level, else
   ``fixed_level``, else ``all_levels``), else the laboratory reference, else the run is skipped;
+  the reference set's road load is the laboratory's entry for the mode, else, for a mode that
+  changes level with speed, its levels composed by speed (:func:`composed_reference`), else
+  the level it drives at;
 * **efficiency maps** (per gear and direction) and **shift strategy**: the estimate, else the
   reference, else the run is skipped (a missing regenerative map is the motoring map mirrored,
   a mode that holds a gear needs no strategy).
@@ -18,10 +21,12 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from typing import Any
 
+import numpy as np
 import pandas as pd
 
 from onroad.cases import ALL_LEVELS, FIXED_LEVEL, CaseRegistry, compound_name
 from onroad.estimation import ESTIMATED
+from onroad.physics.road_load import RoadLoad
 
 INPUTS_USED_COLUMNS = ("run", "drive_mode", "parameter", "parameter_set", "source", "case", "note")
 ROAD_LOAD_SOURCES = ("coastdown", "constant_speed", "reference")
@@ -98,16 +103,62 @@ def road_load_candidates(mode: str, facts: Mapping[str, Any]) -> list[tuple[str,
     return out
 
 
-def reference_road_load(reference: Mapping[str, Any], names: Sequence[str]) -> tuple[str, Any]:
-    """The first of ``names`` in ``reference/road_load.yml``; the only model when there is just
-    one; else (``""``, None)."""
+def reference_road_load(reference: Mapping[str, Any], names: Sequence[str],
+                        bands: Sequence[Mapping[str, Any]] | None = None) -> tuple[str, Any]:
+    """The first of ``names`` in ``reference/road_load.yml`` (the mode's own entry or its
+    compound), else the mode's levels composed by speed (:func:`composed_reference`, with the
+    campaign facts' ``bands``: an auto-levelling mode), else the first of the remaining
+    ``names`` (its levels); the only model when there is just one; else (``""``, None)."""
     models = dict((reference or {}).get("road_load") or {})
-    for name in names:
+    own, levels = list(names[:2]), list(names[2:])
+    for name in own:
+        if name in models:
+            return name, models[name]
+    composed = composed_reference(models, bands or [])
+    if composed is not None:
+        return composed
+    for name in levels:
         if name in models:
             return name, models[name]
     if len(models) == 1:
         return next(iter(models.items()))
     return "", None
+
+
+def composed_reference(models: Mapping[str, Any], bands: Sequence[Mapping[str, Any]],
+                       step_kmh: float = 1.0) -> tuple[str, dict] | None:
+    """A drive mode's reference road load composed from the laboratory's levels, for a mode
+    that changes level with speed (``bands``: ``levels_by_speed`` of the campaign facts,
+    ``[{from_kmh, to_kmh, level}]``) and has no entry of its own.
+
+    An auto-levelling mode drives one level below its switch speed and another above it, so no
+    single level is its road load, while its estimate (``rlc_coastdown.compound_<mode>``)
+    carries both. Like for like, the laboratory's level curves are taken piecewise over the
+    bands (``step_kmh`` steps over the speeds every used entry covers) and one quadratic is
+    fitted through them, as a laboratory reports an auto-levelling mode. ``(name, entry)``
+    with the entry in ``road_load.yml``'s keys (``f0`` N, ``f1`` N/(km/h), ``f2`` N/(km/h)²,
+    ``v_min_kmh``, ``v_max_kmh``); None with fewer than two bands, a band without a level or
+    with a level the file does not have, or less than 10 km/h covered by all of them."""
+    used = [(float(b.get("from_kmh") or 0.0), b.get("to_kmh"), b.get("level")) for b in bands]
+    if len(used) < 2 or any(lv is None or lv not in models for _, _, lv in used):
+        return None
+    curves = {lv: RoadLoad.from_mapping(dict(models[lv])) for _, _, lv in used}
+    lo = max(c.v_min_kmh for c in curves.values())
+    hi = min(c.v_max_kmh for c in curves.values())
+    if not hi - lo >= 10.0:
+        return None
+    v = np.arange(lo, hi + 0.5 * step_kmh, step_kmh)
+    force = np.full(v.shape, np.nan)
+    for start, end, lv in used:
+        sel = (v >= start) & (v < (np.inf if end is None else float(end)))
+        force[sel] = curves[lv].force_n(v[sel])
+    ok = np.isfinite(force)
+    if ok.sum() < 3:
+        return None
+    f2, f1, f0 = np.polyfit(v[ok], force[ok], 2)
+    name = "composed (" + ", ".join(f"{lv} from {start:.0f} km/h" for start, _, lv in used) + ")"
+    return name, {"f0": float(f0), "f1": float(f1), "f2": float(f2),
+                  "v_min_kmh": float(lo), "v_max_kmh": float(hi)}
 
 
 def _row(run: str, parameter: str, pset: str, source: str, case: str, note: str = "") -> dict:
@@ -152,10 +203,11 @@ def choose_road_load(mode: str, facts: Mapping[str, Any], estimated: Mapping[str
     models = estimated.get("road_load") or {}
     levels = _level_order(facts)
     ref_names = [mode, compound_name(mode), *levels]
+    bands = facts.get("levels_by_speed") or []
     picked, rows = None, []
     for source in sources:
         if source == "reference":
-            name, model = reference_road_load(reference, ref_names)
+            name, model = reference_road_load(reference, ref_names, bands)
             if model is not None:
                 picked = model
                 rows.append(_row(mode, "road_load", "estimated", "reference", f"reference:{name}",
@@ -175,7 +227,7 @@ def choose_road_load(mode: str, facts: Mapping[str, Any], estimated: Mapping[str
     if picked is None:
         rows.append(_row(mode, "road_load", "estimated", "none", "",
                          "no road-load estimate and no reference: the run is skipped"))
-    name, ref = reference_road_load(reference, ref_names)
+    name, ref = reference_road_load(reference, ref_names, bands)
     rows.append(_row(mode, "road_load", "reference", "reference" if ref is not None else "none",
                      f"reference:{name}" if ref is not None else "",
                      "" if ref is not None else "no reference road load for this mode"))
