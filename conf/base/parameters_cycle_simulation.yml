@@ -98,12 +98,11 @@ cycle_simulation:
     drivetrain_loss_fit:
       cross_validate: true        # k-fold by drive: a drive is replayed with the loss (and the
       folds: 5                    # blending) fitted on the drives of the other folds (<= 1: leave-one-out)
-      drag: separate
+      drag: separate              # separate (where speeds are driven in two gears, the drag apart from a
+                                  # road-load nuisance per speed cell) | with_road_load | none
       regressor: logged           # slopes fitted against the logged torque (the demand of the
                                   # speed trace carries the grade, acceleration and cornering
                                   # errors: as regressor they bias the slopes) | model
-
-
       min_speed_kmh: 10.0
       max_abs_accel_mps2: 2.0
       shift_guard_intervals: 10   # intervals left out on each side of a gear change
