@@ -59,3 +59,51 @@ def test_the_choice_of_the_reference_and_its_row():
     assert composed_reference(LAB, fixed["levels_by_speed"]) is None
     _, rows = choose_road_load("sport", fixed, ESTIMATE, ref)
     assert rows[-1]["case"] == "reference:low"
+
+
+def _estimate(f0, f1, f2, lo, hi, ref_shift_n=-10.0):
+    """A results-contract estimate with a reference_conditions block (f0 ``ref_shift_n`` off)."""
+    return {"f0_n": f0, "f1_n_per_kmh": f1, "f2_n_per_kmh2": f2, "v_min_kmh": lo, "v_max_kmh": hi,
+            "status": "estimated",
+            "reference_conditions": {"f0_n": f0 + ref_shift_n, "f1_n_per_kmh": f1,
+                                     "f2_n_per_kmh2": f2, "standard": "gtr15",
+                                     "corrections": ["rolling_resistance_temperature"],
+                                     "inputs": {"k0_per_k": 0.0086}}}
+
+
+def test_an_auto_levelling_mode_without_a_compound_estimate_composes_its_level_estimates():
+    """No coastdowns: the normal mode (medium below 61 km/h, low above) has constant-speed
+    estimates per level only. Medium alone would carry medium's aero to the motorway; the
+    composed estimate follows each level in its band (at reference conditions) within the
+    quadratic's misfit, keeps a reference_conditions block for the replay, and says so."""
+    medium = _estimate(197.0, 0.25, 0.0256, 20.0, 80.0)
+    low = _estimate(176.0, 0.16, 0.0245, 60.0, 160.0)
+    estimated = {"road_load": {("constant_speed", "medium"): medium,
+                               ("constant_speed", "low"): low}}
+    facts = {"dominant_level": "medium",
+             "levels_by_speed": [{"from_kmh": 0.0, "to_kmh": 61.0, "level": "medium"},
+                                 {"from_kmh": 61.0, "to_kmh": None, "level": "low"}]}
+    chosen, rows = choose_road_load("normal", facts, estimated, {"road_load": LAB})
+    est = rows[0]
+    assert est["case"] == "rlc_constant_speed.composed (medium from 0 km/h, low from 61 km/h)"
+    assert "levels composed by speed" in est["note"] and "valid 20-160 km/h" in est["note"]
+    model = chosen["estimated"]
+    assert model["composed_from"] == {"medium": "rlc_constant_speed.medium",
+                                      "low": "rlc_constant_speed.low"}
+    curve = RoadLoad.from_mapping(model)
+    v = np.arange(20.0, 160.0, 1.0)
+    at_ref = np.where(v < 61.0, RoadLoad.from_mapping(medium["reference_conditions"]).force_n(v),
+                      RoadLoad.from_mapping(low["reference_conditions"]).force_n(v))
+    assert np.sqrt(np.mean((curve.force_n(v) - at_ref) ** 2)) < 7.0
+    assert np.abs(curve.force_n(v) - at_ref)[v >= 100].max() < 3.0
+    block = model["reference_conditions"]
+    assert block["f2_n_per_kmh2"] == pytest.approx(model["f2_n_per_kmh2"])
+    assert block["corrections"] == ["rolling_resistance_temperature"]
+    # a coastdown compound of the mode wins; a level without an estimate: the single level
+    compound = _estimate(190.0, 0.2, 0.025, 18.0, 150.0)
+    _, rows = choose_road_load("normal", facts, {"road_load": {
+        **estimated["road_load"], ("coastdown", "compound_normal"): compound}}, {"road_load": LAB})
+    assert rows[0]["case"] == "rlc_coastdown.compound_normal"
+    _, rows = choose_road_load("normal", facts, {"road_load": {
+        ("constant_speed", "medium"): medium}}, {"road_load": LAB})
+    assert rows[0]["case"] == "rlc_constant_speed.medium"
