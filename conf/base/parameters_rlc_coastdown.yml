@@ -12,6 +12,10 @@ rlc_coastdown:
       min_speed_kmh: 5.0            # coasting above this CAN speed, km/h
       max_steering_angle_deg: 1.0   # Table 4.2 ID 1: |steering wheel angle| limit, deg (on the
                                     # zero-offset corrected, lightly smoothed angle)
+      max_lateral_acceleration_mps2: 0.3  # drives that log no steering angle: |v^2 x curvature of the
+                                    # GNSS track| limit, m/s^2 (~1 deg of steering wheel at
+                                    # 100 km/h; cornering drag ~2 N on 2.5 t); null = not filtered
+      curvature_window_m: 100.0     # road length of the track curvature (three points), m
       max_excursion_s: 1.0          # s; a shorter excursion beyond the limit does not split a run
       exclude_brake: true           # drop samples with the brake pedal pressed
       suspension_level: null        # set by the case (a level, "none" = not logged, null = any)

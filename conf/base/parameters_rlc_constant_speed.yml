@@ -11,6 +11,11 @@ rlc_constant_speed:
       speed_band_kmh: 1.0           # Table 4.4 ID 1: max - min of the speed within a segment, km/h
       min_mean_speed_kmh: 2.0       # Table 4.4 ID 2, km/h
       max_steering_angle_deg: 10.0  # Table 4.4 ID 3, deg (zero-offset corrected angle)
+      max_lateral_acceleration_mps2: null  # drives that log no steering angle: |v^2 x curvature of the
+                                    # GNSS track| limit, m/s^2; null = not filtered (rlc_coastdown: 0.3;
+                                    # at 0.3 m/s^2 two no-steering campaigns moved 18.5 -> 20.2 and
+                                    # 14.7 -> 12.9 N: the steady runs' curves matter less than the data they cost)
+      curvature_window_m: 100.0     # road length of the track curvature (three points), m
       max_excursion_s: 1.0          # s; a shorter excursion beyond the limit does not split a run
       min_duration_s: 8.0           # Table 4.4 ID 4: seed 80 samples at 10 Hz
       exclude_brake: true

@@ -159,6 +159,8 @@ ADVICE = {
     "neutral": "Record coastdowns in neutral (N) with gear_selected_neutral logged and mapped.",
     "speed_above_threshold": "Record coastdowns from higher speeds.",
     "steering_within_limit": "Coast on a straight road, or raise max_steering_angle_deg.",
+    "lateral_acceleration_within_limit": "Coast on a straight road, log the steering angle, or "
+                                         "raise max_lateral_acceleration_mps2.",
     "no_brake": "Coast without touching the brake pedal.",
     "suspension_level": "Record coastdowns at this suspension level.",
     "drive_mode": "Record coastdowns in this drive mode.",

@@ -13,6 +13,8 @@ class SelectSegments(StageParams):
     """Keys every segment selection has (the filters of ``base_masks``)."""
 
     max_steering_angle_deg: float | None = None
+    max_lateral_acceleration_mps2: float | None = None
+    curvature_window_m: float | None = None
     max_excursion_s: float | None = None
     exclude_brake: bool | None = None
     suspension_level: str | None = None

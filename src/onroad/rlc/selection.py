@@ -17,6 +17,7 @@ import numpy as np
 import pandas as pd
 
 from onroad.rlc.data import CaseNotFoundError, check_survivors, require
+from onroad.rlc.path_curvature import lateral_acceleration_mps2
 from onroad.rlc.warm_up import warm_up_mask
 from onroad.schema import SAMPLE_RATE_HZ
 
@@ -91,7 +92,7 @@ def steering_mask(primary: pd.DataFrame, params: Mapping[str, Any], stage: str,
     from onroad.signals.segments import bridge_short_gaps
 
     limit = float(require(params, "max_steering_angle_deg", stage))
-    column = STEERING_CENTRED if STEERING_CENTRED in primary.columns else STEERING_RAW
+    column = _steering_column(primary)
     logged = logged_by_drive(primary, column)
     if not logged.any():
         return np.ones(len(primary), dtype=bool), "steering angle not logged: filter skipped"
@@ -107,6 +108,42 @@ def steering_mask(primary: pd.DataFrame, params: Mapping[str, Any], stage: str,
     return ok, note
 
 
+def _steering_column(primary: pd.DataFrame) -> str:
+    return STEERING_CENTRED if STEERING_CENTRED in primary.columns else STEERING_RAW
+
+
+def lateral_mask(primary: pd.DataFrame, params: Mapping[str, Any],
+                 rate_hz: float) -> tuple[np.ndarray, str] | None:
+    """On the drives that log no steering angle: |lateral acceleration| of the GNSS track
+    within ``max_lateral_acceleration_mps2`` (m/s^2; the path's curvature over
+    ``curvature_window_m`` of road times v^2, :mod:`onroad.rlc.path_curvature`), excursions
+    of up to ``max_excursion_s`` bridged as for the steering angle. None (no step) when the
+    limit is null or every drive logs the angle; drives with neither an angle nor positions
+    are not filtered, and the note says so."""
+    from onroad.signals.segments import bridge_short_gaps
+
+    limit = params.get("max_lateral_acceleration_mps2")
+    if limit is None:
+        return None
+    without = ~logged_by_drive(primary, _steering_column(primary))
+    if not without.any():
+        return None
+    limit, window = float(limit), float(params.get("curvature_window_m", 100.0))
+    a_lat = lateral_acceleration_mps2(primary, window)
+    tracked = pd.Series(np.isfinite(a_lat)).groupby(primary["drive"].to_numpy()).transform(
+        "any").to_numpy(bool)
+    applied = without & tracked
+    with np.errstate(invalid="ignore"):
+        ok = ~applied | ~np.isfinite(a_lat) | (np.abs(a_lat) <= limit)
+    bridge_s = float(params.get("max_excursion_s", 0.0) or 0.0)
+    ok = bridge_short_gaps(ok, primary["drive"].to_numpy(), int(round(bridge_s * rate_hz)))
+    names = sorted({str(d) for d in primary.loc[applied, "drive"].unique()})
+    note = (f"no steering angle: |lateral acceleration| <= {limit:g} m/s^2 (GNSS track "
+            f"curvature over {window:g} m x v^2) on {len(names)} drive(s)"
+            + unlogged_note(primary, ~(without & ~tracked), "steering angle nor position"))
+    return ok, note
+
+
 def brake_mask(primary: pd.DataFrame) -> tuple[np.ndarray, str]:
     """Brake not pressed; drives that do not log the brake are not filtered (noted)."""
     logged = logged_by_drive(primary, "brake")
@@ -118,11 +155,15 @@ def brake_mask(primary: pd.DataFrame) -> tuple[np.ndarray, str]:
 
 def base_masks(primary: pd.DataFrame, params: Mapping[str, Any], stage: str,
                rate_hz: float = SAMPLE_RATE_HZ) -> list[tuple[str, np.ndarray, MaskNote]]:
-    """The selection steps both methods share, in order: steering limit, no brake, suspension
+    """The selection steps both methods share, in order: steering limit (on drives without the
+    angle: the GNSS track's lateral acceleration, :func:`lateral_mask`), no brake, suspension
     level, drive mode, warm-up (each as a sample mask with its funnel note; the caller adds its
     own first steps). A filter whose signal is not logged is skipped, and its note says so."""
     steer, note = steering_mask(primary, params, stage, rate_hz)
     out = [("steering_within_limit", steer, note)]
+    lateral = lateral_mask(primary, params, rate_hz)
+    if lateral is not None:
+        out.append(("lateral_acceleration_within_limit", *lateral))
     if params.get("exclude_brake", True):
         out.append(("no_brake", *brake_mask(primary)))
     for col in ("suspension_level", "drive_mode"):
