@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 
 from onroad.physics.road_load import RoadLoad
-from onroad.pipelines.cycle_simulation.inputs import choose_road_load, composed_reference
+from onroad.pipelines.cycle_simulation.composition import composed_reference
+from onroad.pipelines.cycle_simulation.inputs import choose_road_load
 
 LAB = {"medium": {"f0": 187.0, "f1": 0.25, "f2": 0.0256, "v_min_kmh": 15.0, "v_max_kmh": 160.0},
        "low": {"f0": 166.0, "f1": 0.16, "f2": 0.0245, "v_min_kmh": 15.0, "v_max_kmh": 160.0}}
