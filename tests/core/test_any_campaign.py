@@ -17,6 +17,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 import pytest
 import yaml
@@ -114,14 +115,39 @@ def test_no_coastdowns_uses_the_constant_speed_road_load(tmp_path):
     assert set(rl["source"]) == {"constant_speed"}, rl
 
 
-def test_no_steering_signal_skips_the_steering_filter(tmp_path):
+def test_no_steering_signal_skips_the_steering_filter_and_filters_curves_by_the_track(tmp_path):
+    """Without a steering signal the steering filter is skipped (the funnel says so). The
+    coastdown selection filters curves by the GNSS track's lateral acceleration instead; on
+    this small campaign (scale 0.15) that leaves too few bins for a level fit, and those cases
+    say why instead of fitting curve drag; the constant-speed chain (lateral limit off) still
+    estimates a level."""
+    from onroad.rlc.path_curvature import lateral_acceleration_mps2
+    from onroad.rlc.selection import base_masks
+
     run = Run(tmp_path, campaign(tmp_path, "no_steering"))
     run.assert_completed()
-    est = sorted(n for n in run.estimated("rlc_coastdown") if "compound" not in n)
+    est = sorted(run.estimated("rlc_constant_speed"))
     assert est, run.cases
-    funnel = run.csv(f"08_reporting/road_load/coastdown_{est[0].split('.')[1]}_funnel.csv")
+    funnel = run.csv(f"08_reporting/road_load/constant_speed_{est[0].split('.')[1]}_funnel.csv")
     note = funnel.set_index("step").loc["steering_within_limit", "note"]
     assert "not logged" in note and "skipped" in note
+    assert "lateral_acceleration_within_limit" not in set(funnel["step"])
+    # the coastdown selection on the run's own primary table
+    primary = pd.read_parquet(newest(run.data, "03_primary/drives_primary.parquet"))
+    primary = primary.sort_values(["drive", "time_s"], kind="stable").reset_index(drop=True)
+    params = yaml.safe_load((PROJECT_ROOT / "conf" / "base" / "parameters_rlc_coastdown.yml")
+                            .read_text())["rlc_coastdown"]["defaults"]["select_coast_segments"]
+    steps = {name: (mask, note) for name, mask, note in
+             base_masks(primary, params, "select_coast_segments")}
+    mask, note = steps["lateral_acceleration_within_limit"]
+    a_lat = lateral_acceleration_mps2(primary, float(params["curvature_window_m"]))
+    curve = np.abs(a_lat) > 2.0 * float(params["max_lateral_acceleration_mps2"])
+    assert curve.sum() > 100 and not mask[curve].any()
+    assert mask[np.isfinite(a_lat) & (np.abs(a_lat) < 0.05)].mean() > 0.9  # straights stay
+    assert "GNSS track" in note
+    for name, case in run.cases.items():
+        if name.startswith("rlc_coastdown.") and case["status"] == "not_estimated":
+            assert len(case["reason"]) > 20
 
 
 def test_a_drive_mode_with_three_shifts_is_not_estimated_and_says_why(tmp_path):

@@ -97,3 +97,21 @@ def test_no_step_without_a_limit_or_when_every_drive_logs_the_angle():
     assert lateral_mask(b, PARAMS, 10.0) is None
     steps = [name for name, _, _ in base_masks(b, PARAMS, "select_coast_segments")]
     assert "lateral_acceleration_within_limit" not in steps
+
+
+def test_a_track_too_noisy_for_its_curvature_is_not_used():
+    """A consumer GNSS fix scattering by 1.5 m reads ~1 m/s^2 of lateral acceleration on a
+    straight at 120 km/h: that drive is named and left unfiltered instead of losing its
+    straights; the smooth (INS-blended) track of the other drive is still filtered."""
+    rng = np.random.default_rng(3)
+    a, arc = drive_table("drive_a", np.nan)
+    noisy, _ = drive_table("drive_n", np.nan)
+    east, north, _, _ = road()
+    lat, lon = _to_lat_lon(east + rng.normal(0, 1.5, east.size), north + rng.normal(0, 1.5, east.size))
+    noisy["latitude_deg"], noisy["longitude_deg"] = lat, lon
+    primary = pd.concat([a, noisy], ignore_index=True)
+    ok, note = lateral_mask(primary, PARAMS, 10.0)
+    in_n = primary["drive"].eq("drive_n").to_numpy()
+    assert ok[in_n].all()
+    assert not ok[~in_n][arc & (np.arange(arc.size) > 0)].all()
+    assert "too noisy" in note and "drive_n" in note and "on 1 drive(s)" in note

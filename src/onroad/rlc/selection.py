@@ -118,8 +118,9 @@ def lateral_mask(primary: pd.DataFrame, params: Mapping[str, Any],
     within ``max_lateral_acceleration_mps2`` (m/s^2; the path's curvature over
     ``curvature_window_m`` of road times v^2, :mod:`onroad.rlc.path_curvature`), excursions
     of up to ``max_excursion_s`` bridged as for the steering angle. None (no step) when the
-    limit is null or every drive logs the angle; drives with neither an angle nor positions
-    are not filtered, and the note says so."""
+    limit is null or every drive logs the angle; drives with neither an angle nor positions,
+    and drives whose track is too noisy for a curvature (its median sample above half the
+    limit: metre-scale GNSS scatter, not curves), are not filtered, and the note says so."""
     from onroad.signals.segments import bridge_short_gaps
 
     limit = params.get("max_lateral_acceleration_mps2")
@@ -130,17 +131,23 @@ def lateral_mask(primary: pd.DataFrame, params: Mapping[str, Any],
         return None
     limit, window = float(limit), float(params.get("curvature_window_m", 100.0))
     a_lat = lateral_acceleration_mps2(primary, window)
-    tracked = pd.Series(np.isfinite(a_lat)).groupby(primary["drive"].to_numpy()).transform(
-        "any").to_numpy(bool)
-    applied = without & tracked
+    by_drive = pd.Series(np.abs(a_lat)).groupby(primary["drive"].to_numpy())
+    tracked = by_drive.transform(lambda x: x.notna().any()).to_numpy(bool)
+    # a track whose median sample reads half the limit is position noise, not curves (a
+    # consumer GNSS fix scatters by metres: ~0.8 m/s^2 at 100 km/h over 100 m): not used
+    noisy = by_drive.transform("median").to_numpy(float) > 0.5 * limit
+    applied = without & tracked & ~noisy
     with np.errstate(invalid="ignore"):
         ok = ~applied | ~np.isfinite(a_lat) | (np.abs(a_lat) <= limit)
     bridge_s = float(params.get("max_excursion_s", 0.0) or 0.0)
     ok = bridge_short_gaps(ok, primary["drive"].to_numpy(), int(round(bridge_s * rate_hz)))
     names = sorted({str(d) for d in primary.loc[applied, "drive"].unique()})
+    rough = sorted({str(d) for d in primary.loc[without & tracked & noisy, "drive"].unique()})
     note = (f"no steering angle: |lateral acceleration| <= {limit:g} m/s^2 (GNSS track "
             f"curvature over {window:g} m x v^2) on {len(names)} drive(s)"
-            + unlogged_note(primary, ~(without & ~tracked), "steering angle nor position"))
+            + unlogged_note(primary, ~(without & ~tracked), "steering angle nor position")
+            + (f"; track too noisy for its curvature on {', '.join(rough)} (median above "
+               f"{0.5 * limit:g} m/s^2): not filtered there" if rough else ""))
     return ok, note
 
 
