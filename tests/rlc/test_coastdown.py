@@ -154,6 +154,30 @@ def test_fewer_speed_bins_than_a_quadratic_needs(synthetic_primary, coast_params
         run(synthetic_primary, p, vehicle)
 
 
+def test_too_few_bins_name_the_largest_cut_and_keep_the_funnel(synthetic_primary, coast_params,
+                                                               vehicle):
+    """Segments cut short by a filter leave too few bins: the reason names the step that cut
+    the largest share of its samples, and the case keeps its funnel up to there (before, a case
+    not estimated in normalise_conditions had an empty one)."""
+    p = coast_params["low"]
+    p["trim_segments"]["trim_s"] = 100.0  # trims longer than most coast runs
+    with pytest.raises(InsufficientPointsError) as info:
+        run(synthetic_primary, p, vehicle)
+    assert "the largest cut: trim_segments" in str(info.value)
+    steps = [row["step"] for row in info.value.funnel]
+    assert steps[:2] == ["neutral", "speed_above_threshold"] and "trim_segments" in steps
+
+
+def test_the_largest_cut_skips_the_cases_own_selectors():
+    from onroad.rlc.models import largest_cut
+
+    funnel = [{"step": "neutral", "n_samples": 1000}, {"step": "suspension_level", "n_samples": 200},
+              {"step": "trim_segments", "n_samples": 150}, {"step": "warning", "n_samples": -1},
+              {"step": "bin_by_speed", "n_samples": 60}]
+    assert largest_cut(funnel) == " (the largest cut: bin_by_speed, 150 -> 60 samples)"
+    assert largest_cut([]) == "" and largest_cut(None) == ""
+
+
 def test_fallbacks_without_imu_are_reported(synthetic_primary, coast_params, vehicle):
     no_alt = synthetic_primary.assign(altitude_m=np.nan)
     d = run(no_alt, coast_params["very_low"], vehicle, upto="choose_speed_signal")

@@ -128,10 +128,34 @@ def fit_points(points: pd.DataFrame, params: Mapping[str, Any], label: str,
         )
     except QuadraticFitError as exc:
         raise InsufficientPointsError(
-            f"{label}: {exc}. Too few speed bins/segments survived the filters in that speed range.",
+            f"{label}: {exc}. Too few speed bins/segments survived the filters in that speed "
+            f"range{largest_cut(funnel)}.",
             funnel=list(funnel or ()),
             advice="Record more runs for this case over a wide speed range (the funnel shows "
                    "where they were lost), or lower fit_road_load.min_points.") from exc
+
+
+CASE_STEPS = ("suspension_level", "drive_mode")
+"""Funnel steps that choose the case's samples rather than lose data (not a "cut")."""
+
+
+def largest_cut(funnel: Any) -> str:
+    """``" (the largest cut: <step>, <before> -> <after> samples)"`` for the funnel step that
+    removed the largest share of the samples it got (rows with ``step`` and ``n_samples``, in
+    order; warning rows with negative counts and the case's own selectors, :data:`CASE_STEPS`,
+    are not cuts); "" without one."""
+    rows = [r for r in (funnel or ()) if isinstance(r, Mapping)
+            and isinstance(r.get("n_samples"), (int, float)) and r["n_samples"] >= 0]
+    best, share = None, 0.0
+    for before, after in zip(rows, rows[1:]):
+        n0, n1 = int(before["n_samples"]), int(after["n_samples"])
+        if after.get("step") in CASE_STEPS or n0 <= 0:
+            continue
+        if (n0 - n1) / n0 > share:
+            best, share = (after["step"], n0, n1), (n0 - n1) / n0
+    if best is None:
+        return ""
+    return f" (the largest cut: {best[0]}, {best[1]} -> {best[2]} samples)"
 
 
 def model_dict(case: str, method: str, fit, n_segments: int, half_width_kmh: float = 0.0,

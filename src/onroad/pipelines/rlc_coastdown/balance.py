@@ -251,7 +251,8 @@ def normalise_conditions(data, params: dict):
         # the split of the fit at the mean conditions: F_c = R_m / roll_f + A_m / aero_f
         fit = fit_points(aggregate_points(c.assign(force_n=force + shift)),
                          dict(params.get("fit") or {}),
-                         f"coastdown case {data.case!r} (normalise_conditions)")
+                         f"coastdown case {data.case!r} (normalise_conditions)",
+                         funnel=data.funnel)
         rolling = fit.f0_n + fit.f1_n_per_kmh * v
         aero = fit.f2_n_per_kmh2 * v * v
         shift = rolling * (1.0 - 1.0 / roll_f) + aero * (1.0 - 1.0 / aero_f)
