@@ -112,21 +112,20 @@ def road_load_candidates(mode: str, facts: Mapping[str, Any]) -> list[tuple[str,
     return out
 
 
-def reference_road_load(reference: Mapping[str, Any], names: Sequence[str],
-                        bands: Sequence[Mapping[str, Any]] | None = None) -> tuple[str, Any]:
-    """The first of ``names`` in ``reference/road_load.yml`` (the mode's own entry or its
-    compound), else the mode's levels composed by speed (:func:`composed_reference`, with the
-    campaign facts' ``bands``: an auto-levelling mode), else the first of the remaining
-    ``names`` (its levels); the only model when there is just one; else (``""``, None)."""
+def reference_road_load(reference: Mapping[str, Any], mode: str,
+                        facts: Mapping[str, Any]) -> tuple[str, Any]:
+    """Drive mode ``mode``'s model in ``reference/road_load.yml``: its own entry or its
+    compound's, else its levels composed by speed (:func:`composed_reference`, with the campaign
+    facts' ``levels_by_speed``: an auto-levelling mode), else the first of its levels
+    (:func:`_level_order`); the only model when there is just one; else (``""``, None)."""
     models = dict((reference or {}).get("road_load") or {})
-    own, levels = list(names[:2]), list(names[2:])
-    for name in own:
+    for name in (mode, compound_name(mode)):
         if name in models:
             return name, models[name]
-    composed = composed_reference(models, bands or [])
+    composed = composed_reference(models, facts.get("levels_by_speed") or [])
     if composed is not None:
         return composed
-    for name in levels:
+    for name in _level_order(facts):
         if name in models:
             return name, models[name]
     if len(models) == 1:
@@ -157,13 +156,11 @@ def choose_road_load(mode: str, facts: Mapping[str, Any], estimated: Mapping[str
     ``at_reference``: an estimate's coefficients at reference conditions where it has them
     (:func:`at_reference_conditions`), else as driven."""
     models = estimated.get("road_load") or {}
-    levels = _level_order(facts)
-    ref_names = [mode, compound_name(mode), *levels]
     bands = facts.get("levels_by_speed") or []
     picked, rows = None, []
     for source in sources:
         if source == "reference":
-            name, model = reference_road_load(reference, ref_names, bands)
+            name, model = reference_road_load(reference, mode, facts)
             if model is not None:
                 picked = model
                 rows.append(_row(mode, "road_load", "estimated", "reference", f"reference:{name}",
@@ -192,7 +189,7 @@ def choose_road_load(mode: str, facts: Mapping[str, Any], estimated: Mapping[str
     if picked is None:
         rows.append(_row(mode, "road_load", "estimated", "none", "",
                          "no road-load estimate and no reference: the run is skipped"))
-    name, ref = reference_road_load(reference, ref_names, bands)
+    name, ref = reference_road_load(reference, mode, facts)
     rows.append(_row(mode, "road_load", "reference", "reference" if ref is not None else "none",
                      f"reference:{name}" if ref is not None else "",
                      "" if ref is not None else "no reference road load for this mode"))

@@ -38,6 +38,7 @@ from onroad.pipelines.efficiency_map.state import (
     EfficiencyMapError,
     MissingGearError,
     NoSamplesError,
+    require,
 )
 from onroad.signals.segments import label_segments
 
@@ -52,16 +53,6 @@ COLUMN_GROUPS["all"] = COLUMN_GROUPS["mechanical"] + COLUMN_GROUPS["electrical"]
 
 SAMPLE_COLUMNS = ("drive", "time_s", "gear", "soc_pct", *COLUMN_GROUPS["all"])
 """Columns of ``drives_primary`` a map case reads."""
-
-
-def require(params: Mapping[str, Any], keys: tuple[str, ...], stage: str) -> None:
-    """Raise :class:`EfficiencyMapError` naming the stage's ``keys`` missing from ``params``."""
-    missing = [k for k in keys if k not in params]
-    if missing:
-        raise EfficiencyMapError(
-            f"efficiency_map.{stage}: parameters {missing} missing "
-            "(conf/base/parameters_efficiency_map.yml)"
-        )
 
 
 @dataclass(frozen=True)

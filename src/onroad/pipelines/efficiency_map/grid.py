@@ -17,6 +17,7 @@ from onroad.pipelines.efficiency_map.state import (
     EfficiencyMapError,
     MapState,
     NoSamplesError,
+    require,
 )
 
 logger = logging.getLogger(__name__)
@@ -34,15 +35,6 @@ def efficiency_from_loss(speed_rpm: np.ndarray, torque_nm: np.ndarray, loss_w: n
     with np.errstate(invalid="ignore", divide="ignore"):
         eta = m / (m + loss) if direction == "motoring" else (m - loss) / m
     return np.where(m > 0, eta, np.nan)
-
-
-def _require(params: dict[str, Any], keys: tuple[str, ...]) -> None:
-    missing = [k for k in keys if k not in params]
-    if missing:
-        raise EfficiencyMapError(
-            f"efficiency_map.build_high_fidelity_grid: parameters {missing} missing "
-            "(conf/base/parameters_efficiency_map.yml)"
-        )
 
 
 def _axis(values: np.ndarray, step: float, bounds: Any, name: str) -> np.ndarray:
@@ -250,8 +242,8 @@ def build_high_fidelity_grid(state: MapState, params: dict[str, Any]) -> MapStat
     weights) -> :func:`_plane_settings` -> :func:`_node_efficiency` -> spread of the momentary
     efficiency -> :func:`_covered` -> :func:`_grid_table`.
     """
-    _require(params, ("speed_step_rpm", "torque_step_nm", "min_samples_per_cell",
-                      "plane_min_spread_steps"))
+    require(params, ("speed_step_rpm", "torque_step_nm", "min_samples_per_cell",
+                     "plane_min_spread_steps"), "build_high_fidelity_grid")
     s = state.samples
     # the samples' places in the plane (normalise_operating_points; logged where not set)
     speed, torque = (s[PLANE_COLUMNS[c]] if PLANE_COLUMNS[c] in s else s[c]

@@ -25,7 +25,6 @@ from onroad.pipelines.efficiency_map.gear_selection import (
     COLUMN_GROUPS,
     calibrated,
     operating_mask,
-    require,
     segment_samples,
     selection_case,
     soc_window,
@@ -38,6 +37,7 @@ from onroad.pipelines.efficiency_map.state import (
     MapState,
     NoSamplesError,
     empty_map_table,
+    require,
 )
 from onroad.signals.filters import normalise_spec
 from onroad.signals.segment_smoothing import smooth_by_segment

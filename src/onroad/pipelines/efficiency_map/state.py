@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 from typing import Any
 
@@ -18,6 +19,16 @@ COMPARISON_COLUMNS = ("gear", "direction", "mae_pct_points", "rmse_pct_points", 
 
 class EfficiencyMapError(ValueError):
     """Bad input or parameters for the efficiency-map pipeline (base class)."""
+
+
+def require(params: Mapping[str, Any], keys: tuple[str, ...], stage: str) -> None:
+    """Raise :class:`EfficiencyMapError` naming the stage's ``keys`` missing from ``params``."""
+    missing = [k for k in keys if k not in params]
+    if missing:
+        raise EfficiencyMapError(
+            f"efficiency_map.{stage}: parameters {missing} missing "
+            "(conf/base/parameters_efficiency_map.yml)"
+        )
 
 
 class NoSamplesError(EfficiencyMapError, InsufficientDataError):
