@@ -111,6 +111,9 @@ cycle_simulation:
       max_slope_change: 0.15      # bound on |1/a - 1| (regressor model: |a - 1|) of the slopes
       nuisance_speed_step_kmh: 10.0   # speed cells of the road-load nuisance term
       min_cell_intervals: 20      # 1-s rows per cell and gear for drag and road load to separate
+      max_drag_std_nm: 1.0        # the separated drag must be determined to this (jackknife std over
+                                  # drives at the median motor speed, N m; 1 N m at 8000 1/min is
+                                  # 0.84 kW), else it is fitted with the road load (and said so)
       min_regen_intervals: 200    # rows regenerating beyond min_regen_torque_nm needed to fit
       min_regen_torque_nm: 10.0   # the mesh efficiency apart from the torque gain (else eta = 1)
       window_intervals: 10        # regression rows are means over this many intervals (1 s)

@@ -5,8 +5,9 @@ The coastdown road load is measured in neutral (wheel level) and the efficiency 
 gear: the gearbox and final-drive losses (a mesh efficiency and a drag torque), the motor rotor's
 inertia, and any gain of the torque signal. A replay that ignores them underestimates the motor
 torque in every driving interval. Per interval of the in-gear driving of the drives used for the
-fit (moving, no brake, no shift nearby, grade known), with ``T`` the motor torque the estimated
-road load and inertia ask for and ``T_logged`` the logged one:
+fit (moving, no brake, no shift nearby, grade known; the rows: :mod:`onroad.simulation.loss_rows`),
+with ``T`` the motor torque the estimated road load and inertia ask for and ``T_logged`` the
+logged one:
 
     T_logged - T = (a_pos - 1) T+ + (a_neg - 1) T- + J j a / r + drag(n) + e(case, v) r / j
 
@@ -31,7 +32,10 @@ two or more gears they differ through the gear ratios, and drag and nuisance are
 (``drag_source: separated``). With one gear (or without speeds driven in two gears) they cannot
 be told apart: the drag is then vehicle.yml's ``gearbox_drag_nm`` where given, else fitted without
 the nuisance term, so with the estimated road load (``drag_source: with road load``, said so in
-the results: a road-load error of the drag's shape is absorbed there). The fit is robust
+the results: a road-load error of the drag's shape is absorbed there). Where the two gears'
+rows at a speed come from few drives, the separation follows those drives' road-load errors: a
+separated drag whose jackknife over drives varies by more than ``max_drag_std_nm`` is not
+trusted and fitted with the road load too (``drag_source`` says so). The fit is robust
 (soft-L1). For the replay a drive's loss is fitted on drives of *other* folds (k-fold by drive).
 """
 
@@ -45,13 +49,9 @@ import numpy as np
 import pandas as pd
 from scipy.optimize import least_squares
 
-from onroad.simulation.powertrain import simulate
-from onroad.simulation.replay_intervals import DriveIntervals
+from onroad.simulation.loss_rows import LOSS_COLUMNS
 from onroad.simulation.vehicle_setup import VehicleSetup
 
-LOSS_COLUMNS = ("residual_nm", "t_pos_nm", "t_neg_nm", "n_krpm", "rotor_accel", "gear",
-                "wheel_to_motor_m", "case", "speed_kmh", "logged_nm")
-"""Columns of the regression rows (:func:`loss_regressors`)."""
 REGRESSORS = ("logged", "model")
 """``drivetrain_loss_fit.regressor``: what the slopes are fitted against (the logged torque, or
 the demand of the speed trace and the estimated road load)."""
@@ -59,6 +59,9 @@ DRAG_SEPARATED = "separated from the road load (speeds driven in two gears)"
 DRAG_VEHICLE = "vehicle.yml gearbox_drag_nm"
 DRAG_WITH_ROAD_LOAD = ("fitted with the estimated road load (one gear: drag and road-load "
                        "error cannot be told apart; a road-load error of that shape is absorbed)")
+DRAG_UNDETERMINED = ("fitted with the estimated road load (drag and road-load error not told "
+                     "apart by this campaign: the separated drag's jackknife std over drives is above "
+                     "max_drag_std_nm; a road-load error of the drag's shape is absorbed)")
 
 
 @dataclass(frozen=True)
@@ -109,92 +112,6 @@ class DrivetrainLoss:
         }
 
 
-def bare(setup: VehicleSetup) -> VehicleSetup:
-    """``setup`` without any drivetrain loss (the demand as the road load sees it)."""
-    return replace(setup, gearbox_efficiency=1.0, torque_gain=1.0, gearbox_drag_nm=0.0,
-                   gearbox_drag_nm_per_krpm=0.0, gearbox_drag_nm_per_krpm2=0.0,
-                   rotor_inertia_kgm2=0.0)
-
-
-def loss_regressors(
-    prepared: DriveIntervals, setup: VehicleSetup, options: Mapping[str, Any]
-) -> pd.DataFrame:
-    """The regression rows of one drive (columns :data:`LOSS_COLUMNS`); empty when the drive
-    has no grade source (``grade_source == "none"``) or no eligible interval.
-
-    Options (conf ``replay.drivetrain_loss_fit``): ``min_speed_kmh``, ``max_abs_accel_mps2``,
-    ``shift_guard_intervals`` (intervals on each side of a gear change left out).
-    """
-    cols = list(LOSS_COLUMNS)
-    if prepared.grade_source == "none" or prepared.kin.dt_s.size == 0:
-        return pd.DataFrame(columns=cols)
-    res = simulate(prepared.kin, bare(setup), gear=prepared.gear, neutral=prepared.neutral,
-                   resistance_n=prepared.resistance_n)
-    t_model = res.series["motor_torque_nm"].to_numpy()
-    g = prepared.gear
-    guard = int(options.get("shift_guard_intervals", 10))
-    change = np.r_[False, np.diff(g) != 0]
-    near_shift = np.convolve(change.astype(float), np.ones(2 * guard + 1), mode="same") > 0
-    ok = (
-        (prepared.kin.speed_kmh >= float(options.get("min_speed_kmh", 10.0)))
-        & (np.abs(prepared.kin.acceleration_mps2) <= float(options.get("max_abs_accel_mps2", 2.0)))
-        & ~near_shift
-    )
-    if prepared.neutral is not None:
-        ok &= ~prepared.neutral
-    if prepared.braking is not None:
-        ok &= ~prepared.braking  # friction brakes may act: the logged torque is not the demand
-    ratio = np.asarray(setup.gear_ratios, dtype=float)[g - 1]
-    case = (np.full(g.size, "run", dtype=object) if prepared.road_load_case is None
-            else np.asarray(prepared.road_load_case, dtype=object))
-    frame = pd.DataFrame({
-        "model_nm": t_model,
-        "logged_nm": prepared.motor_torque_nm,
-        "n_krpm": res.series["motor_speed_rpm"].to_numpy() / 1000.0,
-        "rotor_accel": ratio * prepared.kin.acceleration_mps2 / setup.wheel_radius_m,
-        "gear": g,
-        "wheel_to_motor_m": setup.wheel_radius_m / ratio,
-        "case": case,
-        "speed_kmh": prepared.kin.speed_kmh,
-        "dt_s": prepared.kin.dt_s,
-    })
-    return windows(frame, ok, int(options.get("window_intervals", 10)))
-
-
-def windows(frame: pd.DataFrame, ok: np.ndarray, size: int) -> pd.DataFrame:
-    """Means over consecutive windows of ``size`` eligible intervals in one gear and road-load
-    case (incomplete windows dropped), as regression rows (:data:`LOSS_COLUMNS`).
-
-    Averaging over ~1 s removes most of the noise of the speed derivative (a 10 Hz speed with
-    0.03 km/h noise has ~0.1 m/s^2 of acceleration noise per interval), which would otherwise
-    sit in the regressor and bias the fitted slopes low."""
-    key = np.r_[True, (frame["gear"].to_numpy()[1:] != frame["gear"].to_numpy()[:-1])
-                | (frame["case"].to_numpy()[1:] != frame["case"].to_numpy()[:-1])]
-    run_id = np.cumsum(key | np.r_[True, ~ok[:-1]])  # a new run after any ineligible interval
-    sel = frame[ok].assign(_run=run_id[ok])
-    size = max(int(size), 1)
-    sel["_k"] = sel.groupby("_run").cumcount() // size
-    grp = sel.groupby(["_run", "_k"], sort=False)
-    full = grp["dt_s"].transform("size") == size
-    sel = sel[full.to_numpy()]
-    if sel.empty:
-        return pd.DataFrame(columns=list(LOSS_COLUMNS))
-    num = ["model_nm", "logged_nm", "n_krpm", "rotor_accel", "wheel_to_motor_m", "speed_kmh"]
-    g = sel.groupby(["_run", "_k"], sort=False)
-    out = g[num].mean()
-    out["gear"] = g["gear"].first()
-    out["case"] = g["case"].first()
-    m = out["model_nm"].to_numpy(float)
-    return pd.DataFrame({
-        "residual_nm": out["logged_nm"].to_numpy(float) - m,
-        "t_pos_nm": np.maximum(m, 0.0), "t_neg_nm": np.minimum(m, 0.0),
-        "n_krpm": out["n_krpm"].to_numpy(float), "rotor_accel": out["rotor_accel"].to_numpy(float),
-        "gear": out["gear"].to_numpy(), "wheel_to_motor_m": out["wheel_to_motor_m"].to_numpy(float),
-        "case": out["case"].to_numpy(), "speed_kmh": out["speed_kmh"].to_numpy(float),
-        "logged_nm": out["logged_nm"].to_numpy(float),
-    })
-
-
 def _cells(data: pd.DataFrame, step_kmh: float) -> np.ndarray:
     """Nuisance cell label per row: road-load case and speed cell."""
     vbin = np.floor(data["speed_kmh"].to_numpy(float) / step_kmh).astype(np.int64)
@@ -221,7 +138,10 @@ def fit_drivetrain_loss(
     ``min_intervals`` (fewer rows: no loss, an all-zero model), ``max_slope_change`` (bound on
     ``|a - 1|``, default 0.15), ``nuisance_speed_step_kmh`` (speed cell of the road-load
     nuisance, default 10), ``min_cell_intervals`` (rows per cell and gear for the drag to count
-    as separable, default 20), ``min_regen_intervals`` (rows with a regenerating torque beyond
+    as separable, default 20), ``max_drag_std_nm`` (the separated drag's jackknife standard
+    deviation over drives must not exceed this, N m, default 1; else, or with fewer than three
+    drives, the drag is fitted with the road load, :func:`_separated_drag_std_nm`),
+    ``min_regen_intervals`` (rows with a regenerating torque beyond
     ``min_regen_torque_nm``, default 10 N m, needed to fit ``a_neg``; fewer: ``eta = 1``
     assumed and one slope fitted for both signs, default 200). ``fixed``: vehicle.yml values
     (``gearbox_efficiency``, ``gearbox_drag_nm``) used instead of fitting them where given.
@@ -233,7 +153,8 @@ def fit_drivetrain_loss(
     """
     fixed = {k: v for k, v in dict(fixed or {}).items() if v is not None}
     rows = [f for f in frames if len(f)]
-    data = pd.concat(rows, ignore_index=True) if rows else pd.DataFrame(columns=list(LOSS_COLUMNS))
+    data = (pd.concat([f.assign(_drive=i) for i, f in enumerate(rows)], ignore_index=True)
+            if rows else pd.DataFrame(columns=[*LOSS_COLUMNS, "_drive"]))
     n_drives = len(rows)
     if len(data) < int(options.get("min_intervals", 200)):
         return DrivetrainLoss(n_intervals=len(data), n_drives=n_drives,
@@ -253,17 +174,56 @@ def fit_drivetrain_loss(
         notes.append("too little regeneration without the brake to fit the mesh efficiency "
                      "separately: eta = 1 assumed, the torque gain holds the mesh loss")
     drag = _drag_model(fixed, str(options.get("drag", "separate")), separable)
-    x, y, lo, hi, names = _loss_design(data, cells, drag, fixed, fit_neg,
-                                       float(options.get("max_slope_change", 0.15)), regressor)
-    c = dict(zip(names, _robust_fit(x, y, lo, hi, float(options.get("f_scale_nm", 2.0)))))
+    slope_bound, f_scale = float(options.get("max_slope_change", 0.15)), float(options.get("f_scale_nm", 2.0))
+    x, y, lo, hi, names = _loss_design(data, cells, drag, fixed, fit_neg, slope_bound, regressor)
+    coef = _robust_fit(x, y, lo, hi, f_scale)
+    if drag.mode == "fit" and drag.nuisance:
+        std_nm, limit_nm = _separated_drag_std_nm(data, x, y, lo, hi, names, coef, f_scale), float(
+            options.get("max_drag_std_nm", 1.0))
+        if not std_nm <= limit_nm:  # NaN (one drive) too: the separation is not checked
+            spread = (f"varies by {std_nm:.2f} N m (jackknife over the {n_drives} drives) > "
+                      f"max_drag_std_nm {limit_nm:g}" if np.isfinite(std_nm)
+                      else f"cannot be checked on {n_drives} drive(s) (three needed)")
+            notes.append(f"the drag apart from the road load {spread}: not determined by this "
+                         "campaign, fitted with the road load instead")
+            drag = _DragModel("fit", DRAG_UNDETERMINED, False)
+            x, y, lo, hi, names = _loss_design(data, cells, drag, fixed, fit_neg, slope_bound, regressor)
+            coef = _robust_fit(x, y, lo, hi, f_scale)
+    c = dict(zip(names, coef))
     c = _as_slopes(c, regressor)
     eta, gain = _efficiency_and_gain(c, fixed.get("gearbox_efficiency"), fit_neg, notes)
     d = ((float(fixed["gearbox_drag_nm"]), 0.0, 0.0) if drag.mode == "fixed"
          else (0.0, 0.0, 0.0) if drag.mode == "none" else (c["d0"], c["d1"], c["d2"]))
     if drag.mode == "fit" and not drag.nuisance:
-        notes.append("drag " + DRAG_WITH_ROAD_LOAD)
+        notes.append("drag " + drag.source)
     return DrivetrainLoss(eta, float(gain), *(float(v) for v in d), float(c["rotor"]),
                           int(y.size), n_drives, drag.source, tuple(notes))
+
+
+def _separated_drag_std_nm(data: pd.DataFrame, x: np.ndarray, y: np.ndarray, lo: np.ndarray,
+                           hi: np.ndarray, names: tuple[str, ...], coef: np.ndarray,
+                           f_scale_nm: float) -> float:
+    """Jackknife standard deviation over drives (N m) of the separated drag ``d0 + d1 n + d2 n^2``
+    at the rows' median motor speed ``n`` (1000 1/min): the fit repeated without each drive in
+    turn. The drag is told apart from the road-load nuisance only through the gear ratios, at
+    the speeds driven in both gears; with few such rows it follows the noise of a few drives.
+    NaN with fewer than three drives."""
+    drives = data["_drive"].to_numpy()
+    ids = np.unique(drives)
+    if ids.size < 3:
+        return float("nan")
+    n_mid = float(np.median(data["n_krpm"].to_numpy(float)))
+    at = np.array([1.0, n_mid, n_mid * n_mid])
+    k = [names.index(n) for n in ("d0", "d1", "d2")]
+    values = []
+    for d in ids:
+        keep = drives != d
+        used = np.abs(x[keep]).sum(axis=0) > 0  # nuisance cells only that drive had: out
+        sub = np.zeros_like(coef)
+        sub[used] = _robust_fit(x[keep][:, used], y[keep], lo[used], hi[used], f_scale_nm)
+        values.append(float(sub[k] @ at))
+    v = np.asarray(values)
+    return float(np.sqrt((v.size - 1) / v.size * np.sum((v - v.mean()) ** 2)))
 
 
 @dataclass(frozen=True)

@@ -35,12 +35,8 @@ from onroad.simulation.blending import (
     recuperation_label,
 )
 from onroad.simulation.conditions import reference_road_load
-from onroad.simulation.drivetrain_loss import (
-    DrivetrainLoss,
-    fit_drivetrain_loss,
-    folds_by_drive,
-    loss_regressors,
-)
+from onroad.simulation.drivetrain_loss import DrivetrainLoss, fit_drivetrain_loss, folds_by_drive
+from onroad.simulation.loss_rows import loss_regressors
 from onroad.simulation.parameter_sets import MissingParameterError, build_setup
 from onroad.simulation.powertrain import simulate
 from onroad.simulation.replay import (
