@@ -15,6 +15,8 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
+from onroad.physics.geodesy import distance_m
+
 
 class CoastdownPrecisionError(ValueError):
     """A run or pair table lacks a column or holds values the method cannot use."""
@@ -34,9 +36,7 @@ def _bearing_deg(lat1, lon1, lat2, lon2) -> float:
 
 def _distance_m(lat1, lon1, lat2, lon2) -> float:
     """Equirectangular distance in m (ample for points a few km apart)."""
-    r = 6_371_000.0
-    x = np.radians(lon2 - lon1) * np.cos(np.radians(0.5 * (lat1 + lat2)))
-    return float(r * np.hypot(x, np.radians(lat2 - lat1)))
+    return float(distance_m(lat1, lon1, lat2, lon2))
 
 
 _POSITION_COLUMNS = ("start_lat_deg", "start_lon_deg", "end_lat_deg", "end_lon_deg")

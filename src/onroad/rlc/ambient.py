@@ -36,6 +36,7 @@ from onroad.physics.wind_correction import (
     relative_air_headwind_kmh,
     stationary_wind_speed_mps,
 )
+from onroad.physics.geodesy import bearing_deg, displacement_m
 from onroad.physics.units import KMH_PER_MPS
 
 OPTIONAL_COLUMNS: dict[str, str] = {
@@ -62,13 +63,10 @@ def with_optional_columns(frame: pd.DataFrame, columns: Mapping[str, str]) -> pd
 def _segment_heading_deg(g) -> pd.Series:
     """Bearing of each segment's displacement from its first to its last GNSS fix (deg
     clockwise from north); NaN without positions or when it moves less than 20 m."""
-    lat0, lat1 = g["latitude_deg"].first(), g["latitude_deg"].last()
-    lon0, lon1 = g["longitude_deg"].first(), g["longitude_deg"].last()
-    east = np.radians(lon1 - lon0) * np.cos(np.radians(0.5 * (lat0 + lat1)))
-    north = np.radians(lat1 - lat0)
-    heading = np.degrees(np.arctan2(east, north)) % 360.0
-    moved = 6_371_000.0 * np.hypot(east, north) >= MIN_HEADING_DISPLACEMENT_M
-    return heading.where(moved)
+    lat, lon = g["latitude_deg"], g["longitude_deg"]
+    east, north = displacement_m(lat.first(), lon.first(), lat.last(), lon.last())
+    heading = pd.Series(bearing_deg(east, north), index=lat.first().index)
+    return heading.where(np.hypot(east, north) >= MIN_HEADING_DISPLACEMENT_M)
 
 
 def segment_conditions(samples: pd.DataFrame) -> pd.DataFrame:

@@ -15,7 +15,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-EARTH_RADIUS_M = 6_371_000.0
+from onroad.physics.geodesy import EARTH_RADIUS_M
 
 
 def local_xy_m(latitude_deg: np.ndarray, longitude_deg: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

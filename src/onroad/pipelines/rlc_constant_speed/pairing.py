@@ -7,16 +7,16 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from onroad.physics.geodesy import bearing_deg, displacement_m
+
 
 def segment_heading_deg(samples: pd.DataFrame) -> pd.Series:
     """Heading of each segment's displacement from its first to its last GNSS fix, degrees
     clockwise from north (NaN without GNSS position)."""
     g = samples.groupby("segment", sort=True)
-    lat0, lat1 = g["latitude_deg"].first(), g["latitude_deg"].last()
-    lon0, lon1 = g["longitude_deg"].first(), g["longitude_deg"].last()
-    east = np.radians(lon1 - lon0) * np.cos(np.radians(0.5 * (lat0 + lat1)))
-    north = np.radians(lat1 - lat0)
-    return np.degrees(np.arctan2(east, north)) % 360.0
+    lat, lon = g["latitude_deg"], g["longitude_deg"]
+    east, north = displacement_m(lat.first(), lon.first(), lat.last(), lon.last())
+    return pd.Series(bearing_deg(east, north), index=lat.first().index)
 
 
 def pair_opposite_segments(contrib: pd.DataFrame, heading_deg: pd.Series, drive: pd.Series,
