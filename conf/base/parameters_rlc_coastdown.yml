@@ -84,6 +84,8 @@ rlc_coastdown:
       k0_per_k: 0.0086              # GTR 15 default rolling-resistance temperature factor, 1/K
                                     # (ASSUMED for the tyres; a lab value replaces it)
       wind_source: auto             # auto | anemometer (on-board) | drives_yml (stationary) | none
+      wind_without_heading: expectation  # drives.yml wind on runs without a GNSS heading: its expectation over
+                                    # road directions, E[u^2] = E[c^2] = w^2/2 (ASSUMED, noted) | none
       crosswind_correction: true    # also remove the crosswind's drag rise 3.6^2 f2 (k + 1/2) E[c^2] from f0
                                     # (beyond GTR 15; c from the wind source above), false = GTR 15 only
       yaw_drag_per_rad2: 3.0        # ASSUMED k of c_d(yaw) = c_d0 (1 + k yaw^2), 1/rad^2, where vehicle.yml

@@ -325,3 +325,33 @@ def test_the_on_board_anemometer_gives_the_crosswind_too():
     assert still["reference_conditions"]["factors"]["crosswind_n"] < 1.0
     err = rmse_between_n(on_range(model, "reference_conditions"), TRUTH)
     assert err < rmse_between_n(on_range(still, "reference_conditions"), TRUTH) + 1.0
+
+
+def test_without_gnss_headings_the_station_wind_counts_at_its_expectation(crosswind_runs):
+    """The crosswind campaign with its GNSS positions blanked: the runs' direction relative to
+    the station wind is unknown. Over road directions E[u²] = E[c²] = w²/2 (12.5 (m/s)² for
+    5 m/s): that half of the true crosswind (25 (m/s)² on this north-south road) is removed,
+    named ASSUMED, so the result lies between the uncorrected and the heading-resolved one;
+    ``wind_without_heading: none`` removes nothing."""
+    primary = campaign(CROSS, seed=23).assign(latitude_deg=np.nan, longitude_deg=np.nan)
+    known = {**syn.VEHICLE, "yaw_drag_per_rad2": 3.5}
+    none = {"rlc_coastdown": {"low": {**OVER_RANGE,
+                                      "reference_conditions": {"wind_without_heading": "none"}}}}
+    runs = {name: run_cases(primary, known, [LOW], drives_meta=CROSS_META, overrides=over)[
+                f"{LOW}.road_load"]["reference_conditions"]
+            for name, over in (("expectation", {"rlc_coastdown": {"low": OVER_RANGE}}),
+                               ("none", none))}
+    exp, off = runs["expectation"], runs["none"]
+    assert exp["inputs"]["crosswind_rms_mps"] == pytest.approx(np.sqrt(12.5), rel=1e-6)
+    assert any("ASSUMED" in n and "direction" in n for n in exp["notes"])
+    assert exp["factors"]["w1_n"] > 0.0
+    assert off["factors"]["crosswind_n"] == 0.0 and off["factors"]["w1_n"] == 0.0
+    resolved = crosswind_runs["known"]["reference_conditions"]
+    assert exp["factors"]["crosswind_n"] == pytest.approx(
+        0.5 * resolved["factors"]["crosswind_n"], rel=0.05)
+
+    def err(block: dict) -> float:
+        return rmse_between_n(RoadLoad(block["f0_n"], block["f1_n_per_kmh"], block["f2_n_per_kmh2"],
+                                       20.0, 150.0), TRUTH)
+
+    assert err(resolved) < err(exp) < err(off) - 8.0

@@ -186,8 +186,34 @@ def _has_drives_yml_wind(conditions: pd.DataFrame, weights: pd.Series,
     return any((meta.get(d) or {}).get("wind_speed_mps") is not None for d in drives)
 
 
+WITHOUT_HEADING = ("expectation", "none")
+"""``reference_conditions.wind_without_heading``: what a drives.yml wind does on runs without a
+GNSS heading (its expectation over road directions, or nothing)."""
+
+
+def _expected_over_directions(conditions: pd.DataFrame, w: pd.Series,
+                              drives_meta: Mapping[str, Any] | None, label: str) -> dict[str, Any]:
+    """The station wind on runs whose direction is unknown: over a road direction uniform
+    relative to the wind, ``E[u²] = E[c²] = w²/2`` (w the drive's wind speed, m/s). Returns the
+    :func:`wind_estimate` fields (``wind_speed_mps`` = sqrt(E[u²]) for w1), or {} when no used
+    run's drive has a wind speed."""
+    meta = {str(k): dict(v or {}) for k, v in (drives_meta or {}).items()}
+    speed = conditions["drive"].map(lambda d: meta.get(d, {}).get("wind_speed_mps")).astype(float)
+    ok = (w > 0) & speed.notna()
+    if not ok.any():
+        return {}
+    half_sq = float(np.average(0.5 * speed[ok] ** 2, weights=w[ok]))
+    return {"wind_speed_mps": float(np.sqrt(half_sq)), "crosswind_sq_mps2": half_sq,
+            "wind_source": f"{label}, road direction unknown",
+            "notes": [f"wind ({label}): the used runs have no GNSS heading, so the road's direction "
+                      "relative to the wind is unknown; ASSUMED its expectation over directions, "
+                      f"E[u²] = E[c²] = w²/2 = {half_sq:.2f} (m/s)², for w1 and the crosswind "
+                      "(a road heading the wind is off by up to w²/2 either way)"]}
+
+
 def wind_estimate(conditions: pd.DataFrame, weights: pd.Series,
-                  drives_meta: Mapping[str, Any] | None, source: str = "auto") -> dict[str, Any]:
+                  drives_meta: Mapping[str, Any] | None, source: str = "auto",
+                  without_heading: str = "expectation") -> dict[str, Any]:
     """The wind speed v_w (m/s) for the GTR 15 §4.5.3.1.1 correction, or None with the reason.
 
     ``source``: ``anemometer`` (on-board ``relative_air_speed/angle``), ``drives_yml``
@@ -196,14 +222,18 @@ def wind_estimate(conditions: pd.DataFrame, weights: pd.Series,
     segments are split into two directions by heading; v_w is the lower of the two
     directions' duration-weighted mean along-road wind speeds (magnitudes). ``crosswind_sq_mps2``
     is the duration-weighted mean square crosswind E[c²] of the same runs, (m/s)² (None
-    without a wind source). Returns ``{"wind_speed_mps", "wind_source",
-    "headwind_by_direction_mps", "crosswind_sq_mps2", "notes"}``.
+    without a wind source). Runs without a GNSS heading under a drives.yml wind: with
+    ``without_heading: expectation`` the wind's expectation over road directions
+    (:func:`_expected_over_directions`, ASSUMED and noted), with ``none`` no wind correction.
+    Returns ``{"wind_speed_mps", "wind_source", "headwind_by_direction_mps",
+    "crosswind_sq_mps2", "notes"}``.
     """
-    if source not in WIND_SOURCES:
+    if source not in WIND_SOURCES or without_heading not in WITHOUT_HEADING:
         from onroad.rlc.data import RoadLoadParameterError
 
         raise RoadLoadParameterError(
-            f"reference_conditions.wind_source must be one of {WIND_SOURCES}, got {source!r}")
+            f"reference_conditions.wind_source must be one of {WIND_SOURCES} (got {source!r}) and "
+            f"wind_without_heading one of {WITHOUT_HEADING} (got {without_heading!r})")
     out: dict[str, Any] = {"wind_speed_mps": None, "wind_source": None,
                            "headwind_by_direction_mps": None, "crosswind_sq_mps2": None,
                            "notes": []}
@@ -223,6 +253,11 @@ def wind_estimate(conditions: pd.DataFrame, weights: pd.Series,
     heading = conditions["heading_deg"].to_numpy(float)
     ok = (w.to_numpy(float) > 0) & np.isfinite(u) & np.isfinite(heading)
     if not ok.any():
+        expected = (_expected_over_directions(conditions, w, drives_meta, label)
+                    if chosen == "drives_yml" and without_heading == "expectation"
+                    and not np.isfinite(heading[w.to_numpy(float) > 0]).any() else {})
+        if expected:
+            return {**out, **expected}
         why = ("no used run has the anemometer signals and a GNSS heading" if chosen == "anemometer"
                else "drives.yml needs wind_speed_mps and wind_from_deg, and the runs a GNSS "
                     "heading, to resolve the along-road wind and the crosswind")
@@ -246,6 +281,7 @@ def wind_estimate(conditions: pd.DataFrame, weights: pd.Series,
 __all__ = [
     "OPTIONAL_COLUMNS",
     "WIND_SOURCES",
+    "WITHOUT_HEADING",
     "with_optional_columns",
     "segment_conditions",
     "used_samples",

@@ -90,6 +90,7 @@ class ReferenceConditions(StageParams):
     standard: str | None = None
     k0_per_k: float | None = None
     wind_source: str | None = None
+    wind_without_heading: str | None = None
     crosswind_correction: bool | None = None
     yaw_drag_per_rad2: float | None = None
     plausibility: Plausibility | None = None

@@ -169,7 +169,8 @@ def reference_conditions_model(
 
     ``params`` (the ``reference_conditions`` block): ``standard`` (``gtr15`` | ``sae_j2263``),
     ``k0_per_k`` (1/K), ``wind_source`` (``auto`` | ``anemometer`` | ``drives_yml`` |
-    ``none``), ``crosswind_correction`` and ``yaw_drag_per_rad2`` (:func:`yaw_drag`) and ``plausibility`` (``standard``, ``window_fraction`` or ``window_lb``,
+    ``none``), ``wind_without_heading`` (``expectation`` | ``none``), ``crosswind_correction``
+    and ``yaw_drag_per_rad2`` (:func:`yaw_drag`) and ``plausibility`` (``standard``, ``window_fraction`` or ``window_lb``,
     ``speeds_kmh``, ``vehicle_types``, ``min_comparable``).
     """
     out = dict(model)
@@ -179,7 +180,8 @@ def reference_conditions_model(
     weights = fit_weights(data, fit_params, vehicle)
     conditions = conditions_of(data)
     means = ambient_means(conditions, weights, data.sample_rate_hz)
-    wind = wind_estimate(conditions, weights, drives_meta, str(params.get("wind_source", "auto")))
+    wind = wind_estimate(conditions, weights, drives_meta, str(params.get("wind_source", "auto")),
+                         str(params.get("wind_without_heading", "expectation")))
     yaw = yaw_drag(vehicle, params)
     corr = _correct(as_driven, standard, means, wind, vehicle, k0, yaw)
     block = corr.to_contract_dict()
