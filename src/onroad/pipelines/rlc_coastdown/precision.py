@@ -22,6 +22,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from onroad.physics.geodesy import bearing_deg, displacement_m
 from onroad.physics.coastdown_precision import (
     DELTA_V_KMH,
     MAX_PRECISION_PCT,
@@ -42,11 +43,10 @@ def _track_heading_deg(lat: np.ndarray, lon: np.ndarray) -> float:
     lat, lon = lat[ok], lon[ok]
     if lat.size < 2:
         return float("nan")
-    east = np.radians(np.diff(lon)) * np.cos(np.radians(0.5 * (lat[1:] + lat[:-1])))
-    north = np.radians(np.diff(lat))
+    east, north = displacement_m(lat[:-1], lon[:-1], lat[1:], lon[1:])
     if not np.any(np.hypot(east, north) > 0):
         return float("nan")
-    return float(np.degrees(np.arctan2(east.sum(), north.sum())) % 360.0)
+    return float(bearing_deg(east.sum(), north.sum()))
 
 
 def run_table(samples: pd.DataFrame) -> pd.DataFrame:
