@@ -158,6 +158,14 @@ def _direction_groups(heading: np.ndarray, weights: np.ndarray) -> np.ndarray:
     return (diff >= 90.0).astype(int)
 
 
+def _station_wind(conditions: pd.DataFrame, drives_meta: Mapping[str, Any] | None,
+                  key: str) -> pd.Series:
+    """Per segment its drive's drives.yml value ``key`` (``wind_speed_mps`` m/s or
+    ``wind_from_deg`` deg), NaN where the drive has none."""
+    meta = {str(k): dict(v or {}) for k, v in (drives_meta or {}).items()}
+    return conditions["drive"].map(lambda d: meta.get(d, {}).get(key)).astype(float)
+
+
 def _segment_wind(conditions: pd.DataFrame, drives_meta: Mapping[str, Any] | None,
                   source: str) -> tuple[np.ndarray, np.ndarray]:
     """Per segment the along-road headwind u (m/s) and the mean square crosswind E[c²] ((m/s)²):
@@ -169,9 +177,8 @@ def _segment_wind(conditions: pd.DataFrame, drives_meta: Mapping[str, Any] | Non
         u = (conditions["headwind_kmh"] / KMH_PER_MPS).where(covered)
         c2 = (conditions["crosswind_sq_kmh2"] / KMH_PER_MPS**2).where(covered)
         return u.to_numpy(float), c2.to_numpy(float)
-    meta = {str(k): dict(v or {}) for k, v in (drives_meta or {}).items()}
-    speed = conditions["drive"].map(lambda d: meta.get(d, {}).get("wind_speed_mps")).astype(float)
-    frm = conditions["drive"].map(lambda d: meta.get(d, {}).get("wind_from_deg")).astype(float)
+    speed = _station_wind(conditions, drives_meta, "wind_speed_mps")
+    frm = _station_wind(conditions, drives_meta, "wind_from_deg")
     heading = conditions["heading_deg"]
     u = np.asarray(along_road_headwind_mps(speed, frm, heading), dtype=float)
     c = np.asarray(crosswind_mps(speed, frm, heading), dtype=float)
@@ -180,10 +187,9 @@ def _segment_wind(conditions: pd.DataFrame, drives_meta: Mapping[str, Any] | Non
 
 def _has_drives_yml_wind(conditions: pd.DataFrame, weights: pd.Series,
                          drives_meta: Mapping[str, Any] | None) -> bool:
-    meta = drives_meta or {}
-    used = set(conditions.index[weights.reindex(conditions.index).fillna(0) > 0])
-    drives = {conditions.at[s, "drive"] for s in used}
-    return any((meta.get(d) or {}).get("wind_speed_mps") is not None for d in drives)
+    """Whether the drive of any segment the fit used has a drives.yml wind speed."""
+    used = weights.reindex(conditions.index).fillna(0) > 0
+    return bool(_station_wind(conditions, drives_meta, "wind_speed_mps")[used].notna().any())
 
 
 WITHOUT_HEADING = ("expectation", "none")
@@ -197,8 +203,7 @@ def _expected_over_directions(conditions: pd.DataFrame, w: pd.Series,
     relative to the wind, ``E[u²] = E[c²] = w²/2`` (w the drive's wind speed, m/s). Returns the
     :func:`wind_estimate` fields (``wind_speed_mps`` = sqrt(E[u²]) for w1), or {} when no used
     run's drive has a wind speed."""
-    meta = {str(k): dict(v or {}) for k, v in (drives_meta or {}).items()}
-    speed = conditions["drive"].map(lambda d: meta.get(d, {}).get("wind_speed_mps")).astype(float)
+    speed = _station_wind(conditions, drives_meta, "wind_speed_mps")
     ok = (w > 0) & speed.notna()
     if not ok.any():
         return {}
