@@ -141,13 +141,14 @@ def contribution_means(samples: pd.DataFrame, values: pd.DataFrame, contribution
     return means.reindex(want).reset_index(drop=True).fillna(0.0)
 
 
-def fit_after(method: str, chain, data, params: dict, vehicle: dict) -> dict:
-    """The chain's stages after the force stage, then its fit, on ``data``."""
+def fit_after(method: str, chain, data, params: dict, extras: dict) -> dict:
+    """The chain's stages after the force stage, then its fit, on ``data`` (``extras``: the
+    stages' static inputs by name)."""
     names = [s.name for s in chain.stages]
     for stage in chain.stages[names.index(FORCE_STAGE[method]) + 1:-1]:
-        data = stage.func(data, params.get(stage.name, {}), *([vehicle] if stage.extras else []))
+        data = stage.func(data, params.get(stage.name, {}), *(extras[e] for e in stage.extras))
     fit = chain.stages[-1]
-    return fit.func(data, params[fit.name], *([vehicle] if fit.extras else []))
+    return fit.func(data, params[fit.name], *(extras[e] for e in fit.extras))
 
 
 def rmse_vs(model: dict, target: tuple[float, float, float], v: np.ndarray) -> float:
@@ -203,7 +204,7 @@ def budget(run: Path, method: str, case: str, inputs: dict, all_params: dict) ->
               float(np.mean(w_air * ref["f2"])))
     lo, hi = params["fit_road_load"]["speed_range_kmh"]
     v = np.arange(max(lo, float(np.min(speed))), min(hi, float(np.max(speed))) + 1e-9, 5.0)
-    steps = [("as measured", fit_after(method, CHAIN, data, params, vehicle))]
+    steps = [("as measured", fit_after(method, CHAIN, data, params, extras))]
     removed = []
     for part in PARTS[method]:
         removed.append(part)
@@ -215,7 +216,7 @@ def budget(run: Path, method: str, case: str, inputs: dict, all_params: dict) ->
             shift = parts[removed].sum(axis=1).to_numpy(float)
             d2 = replace(data, samples=s.assign(road_force_n=s["road_force_n"].to_numpy(float) - shift))
         steps.append((f"without {' + '.join(p.removesuffix('_n') for p in removed)}",
-                      fit_after(method, CHAIN, d2, params, vehicle)))
+                      fit_after(method, CHAIN, d2, params, extras)))
     console = Console(width=200)
     tb = Table(title=f"{run.name} {method} {case}: mean deviation from the day's true road load "
                      "by speed band, N")

@@ -52,6 +52,11 @@ rlc_coastdown:
       k0_per_k: 0.0086              # rolling-resistance temperature factor, 1/K (as reference_conditions)
       fit: {speed_range_kmh: [15.0, 160.0], nonnegative: true, min_points: 5}  # fit splitting rolling / aero
       iterations: 3                 # refits of the normalised forces (the split at the mean conditions)
+    remove_along_road_wind:         # each run's along-road wind linear drag 3.6^2 f2 2 v u, removed before the
+                                    # direction balance (out-and-back runs cancel it only when both directions
+                                    # cover the same speeds in the same wind; docs/road_load.md)
+      source: drives_yml            # drives_yml (station wind on the run's GNSS heading) | none
+      fit: {speed_range_kmh: [15.0, 160.0], nonnegative: true, min_points: 5}  # the plain fit giving f2
     balance_directions:             # out-and-back runs: remove each drive's direction-antisymmetric
                                     # force s*(a + b v) fitted jointly with the road load
       terms: offset_and_speed       # none (= seed: plain per-bin mean) | offset (a: grade, N) |

@@ -23,7 +23,7 @@ from onroad.rlc import (
 
 
 def run(primary, params, vehicle, upto=None):
-    return CHAIN.run(primary, params, {"vehicle": vehicle}, upto=upto)
+    return CHAIN.run(primary, params, {"vehicle": vehicle, "drives_meta": {}}, upto=upto)
 
 
 @pytest.mark.parametrize("level", ["very_low", "low", "medium"])

@@ -147,7 +147,8 @@ def test_transform_is_a_sweep_factor(tmp_path, paired_run):
     algo = resolve_algorithm("rlc_coastdown")
     spec = parse_spec("rlc_coastdown", block, algo.chain)
     problem = SweepProblem(algo.chain, primary, params["rlc_coastdown"]["low"],
-                           {"vehicle": syn.VEHICLE}, algo.loss, campaign_reference=reference)
+                           {"vehicle": syn.VEHICLE, "drives_meta": {}}, algo.loss,
+                           campaign_reference=reference)
     results = run_sweep(spec, problem, ResultStore(tmp_path), progress=False)
     assert len(results) == 4 and results["loss"].notna().all()
     assert (results["loss"] < 10.0).all()

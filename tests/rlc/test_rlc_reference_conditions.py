@@ -355,3 +355,41 @@ def test_without_gnss_headings_the_station_wind_counts_at_its_expectation(crossw
                                        20.0, 150.0), TRUTH)
 
     assert err(resolved) < err(exp) < err(off) - 8.0
+
+
+def test_a_wind_known_on_some_runs_is_removed_for_their_share_only():
+    """One drive in the 5 m/s crosswind with its wind in drives.yml, two calm drives whose wind
+    nobody measured. The fit's f0 holds the mean drag rise over all its runs, a third of the
+    windy drive's: that share is removed (and named), not the windy drive's rise over every
+    run, which would take ~2/3 of 30 N too much out of f0."""
+    known = {**syn.VEHICLE, "yaw_drag_per_rad2": 3.5}
+    rng = np.random.default_rng(25)
+    calm = syn.Ambient(20.0, 100.0)
+    scen = [syn.Scenario(f"d{k}", "low", syn.coast_phases(1, paired=True), imu=True,
+                         drive_mode="sport", ambient=CROSS if k == 0 else calm, out_and_back=True)
+            for k in range(3)]
+    primary = pd.concat([syn.simulate_drive(s, rng) for s in scen], ignore_index=True)
+    over = {"rlc_coastdown": {"low": OVER_RANGE}}
+    model = run_cases(primary, known, [LOW], drives_meta={"d0": CROSS_META["d0"]},
+                      overrides=over)[f"{LOW}.road_load"]
+    ref = model["reference_conditions"]
+    share = [n for n in ref["notes"] if "wind is known on" in n]
+    assert share and " 3" in share[0]  # ~33 % of the used runs' duration
+    full = 3.6**2 * model["f2_n_per_kmh2"] * 4.0 * 25.0  # the windy drive's own rise, ~30 N
+    assert ref["factors"]["crosswind_n"] == pytest.approx(full / 3.0, rel=0.25)
+    assert rmse_between_n(on_range(model, "reference_conditions"), TRUTH) < 6.0
+
+
+def test_the_anemometer_crosswind_needs_no_gnss_heading():
+    """The anemometer reads the crosswind relative to the car: runs without GNSS positions
+    keep their c² (only w1 needs the headings, to pair the directions)."""
+    known = {**syn.VEHICLE, "yaw_drag_per_rad2": 3.5}
+    over = {"rlc_coastdown": {"low": OVER_RANGE}}
+    primary = campaign(CROSS, seed=24, anemometer=True).assign(latitude_deg=np.nan,
+                                                                longitude_deg=np.nan)
+    ref = run_cases(primary, known, [LOW], overrides=over)[f"{LOW}.road_load"][
+        "reference_conditions"]
+    assert ref["inputs"]["crosswind_rms_mps"] == pytest.approx(5.0, abs=0.3)
+    assert ref["factors"]["crosswind_n"] > 20.0
+    assert ref["inputs"]["wind_source"] == "on-board anemometer"
+    assert ref["factors"]["w1_n"] == 0.0 and any("w1 does not apply" in n for n in ref["notes"])

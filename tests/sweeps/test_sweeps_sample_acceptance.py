@@ -29,9 +29,10 @@ truth itself (the sample's lab: sigma 3 % on f0), so the best by loss is not the
 
 
 @pytest.fixture(scope="module")
-def inputs(sample_primary):
+def inputs(sample_primary, ingested_catalog):
     primary, vehicle, reference, _ = sample_primary
-    return {"drives_primary": primary, "vehicle": vehicle, "campaign_reference": reference}
+    return {"drives_primary": primary, "vehicle": vehicle, "campaign_reference": reference,
+            "drives_meta": ingested_catalog.load("drives_meta")}
 
 
 def test_coastdown_sweep_block_recovers_the_true_road_load(inputs, tmp_path):
@@ -52,7 +53,7 @@ def test_coastdown_sweep_block_recovers_the_true_road_load(inputs, tmp_path):
     algo = resolve_algorithm("rlc_coastdown")
     spec = parse_spec("rlc_coastdown", block, algo.chain)
     base = params["rlc_coastdown"]["low"]
-    extras = {"vehicle": inputs["vehicle"]}
+    extras = {name: inputs[name] for name in algo.extras}  # vehicle, drives_meta
     problem = SweepProblem(algo.chain, inputs["drives_primary"], base, extras, algo.loss,
                            inputs["campaign_reference"], algo.diagnostics)
     results = run_sweep(spec, problem, ResultStore(tmp_path), progress=False)

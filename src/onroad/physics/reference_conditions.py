@@ -180,7 +180,8 @@ def correct_to_reference(
     k2, rr = _ambient_factors(ambient_temperature_c, ambient_pressure_kpa, k0_per_k, ref, log)
     k1 = _test_mass_k1_n(f0, test_mass_kg, mass_before_kg, mass_after_kg, log)
     w1 = _wind_w1_n(f2, wind_method, wind_speed_mps, wind_source, log)
-    wc = _crosswind_n(f2, crosswind_sq_mps2, yaw_drag_per_rad2, yaw_drag_source, log)
+    wc = _crosswind_n(f2, crosswind_sq_mps2, yaw_drag_per_rad2, yaw_drag_source, log,
+                      wind_source)
     corrected = replace(
         as_driven,
         f0_n=float((f0 - w1 - wc - k1) * rr),
@@ -287,10 +288,11 @@ def _wind_w1_n(
 
 def _crosswind_n(
     f2_n_per_kmh2: float, crosswind_sq_mps2: float | None, yaw_drag_per_rad2: float | None,
-    yaw_drag_source: str | None, log: _CorrectionLog,
+    yaw_drag_source: str | None, log: _CorrectionLog, wind_source: str | None = None,
 ) -> float:
     """The crosswind drag rise removed from f0, N (:func:`crosswind_drag_rise_n`); 0 N when the
-    crosswind or the yaw sensitivity is not given (and where it is, the inputs are recorded)."""
+    crosswind or the yaw sensitivity is not given (and where it is, the inputs are recorded,
+    with ``wind_source`` when w1 did not record it)."""
     if not (_given(crosswind_sq_mps2) and _given(yaw_drag_per_rad2)):
         return 0.0
     if float(yaw_drag_per_rad2) < 0:
@@ -300,6 +302,8 @@ def _crosswind_n(
     wc = crosswind_drag_rise_n(f2_n_per_kmh2, float(crosswind_sq_mps2), float(yaw_drag_per_rad2))
     log.inputs.update(crosswind_rms_mps=float(np.sqrt(crosswind_sq_mps2)),
                       yaw_drag_per_rad2=float(yaw_drag_per_rad2))
+    if wind_source:
+        log.inputs.setdefault("wind_source", str(wind_source))
     if "wind" not in log.applied:
         log.applied.append("wind")
     src = f" ({yaw_drag_source})" if yaw_drag_source else ""

@@ -185,6 +185,15 @@ def _segment_wind(conditions: pd.DataFrame, drives_meta: Mapping[str, Any] | Non
     return u, c * c
 
 
+def station_headwind_mps(conditions: pd.DataFrame,
+                         drives_meta: Mapping[str, Any] | None) -> pd.Series:
+    """Per segment (index of ``conditions``) the along-road headwind u, m/s, of its drive's
+    drives.yml station wind (``wind_speed_mps``, ``wind_from_deg``) projected on the segment's
+    GNSS heading; NaN without a heading or a wind."""
+    u, _ = _segment_wind(conditions, drives_meta, "drives_yml")
+    return pd.Series(u, index=conditions.index, dtype=float)
+
+
 def _has_drives_yml_wind(conditions: pd.DataFrame, weights: pd.Series,
                          drives_meta: Mapping[str, Any] | None) -> bool:
     """Whether the drive of any segment the fit used has a drives.yml wind speed."""
@@ -207,13 +216,57 @@ def _expected_over_directions(conditions: pd.DataFrame, w: pd.Series,
     ok = (w > 0) & speed.notna()
     if not ok.any():
         return {}
-    half_sq = float(np.average(0.5 * speed[ok] ** 2, weights=w[ok]))
+    # over every used run (a run whose drive has no wind counts zero, as _crosswind_over_used)
+    half_sq = float(np.sum(w[ok] * 0.5 * speed[ok] ** 2) / w[w > 0].sum())
+    share = float(w[ok].sum() / w[w > 0].sum())
     return {"wind_speed_mps": float(np.sqrt(half_sq)), "crosswind_sq_mps2": half_sq,
             "wind_source": f"{label}, road direction unknown",
             "notes": [f"wind ({label}): the used runs have no GNSS heading, so the road's direction "
                       "relative to the wind is unknown; ASSUMED its expectation over directions, "
                       f"E[u²] = E[c²] = w²/2 = {half_sq:.2f} (m/s)², for w1 and the crosswind "
-                      "(a road heading the wind is off by up to w²/2 either way)"]}
+                      "(a road heading the wind is off by up to w²/2 either way)"]
+            + ([f"wind ({label}): the wind is known on {100 * share:.0f} % of the used runs' "
+                "duration; it is removed for that share only (the other runs keep theirs in f0)"]
+               if share < 1.0 - 1e-9 else [])}
+
+
+def _crosswind_over_used(conditions: pd.DataFrame, w: pd.Series,
+                         drives_meta: Mapping[str, Any] | None, chosen: str, c2: np.ndarray,
+                         without_heading: str) -> tuple[float, float]:
+    """E[c²] ((m/s)²) over *all* the runs the fit used, duration-weighted, and the share of
+    their duration whose wind is known. The fit's f0 holds the mean drag rise of every used
+    run, so a run without a wind value counts with none removed (not with the others' wind):
+    runs the anemometer covers count its c², drives.yml runs with a GNSS heading their projected
+    c² and those without one its expectation w²/2 (``without_heading: expectation``), runs
+    without any wind source zero."""
+    weights = w.to_numpy(float)
+    used = weights > 0
+    known = np.where(np.isfinite(c2), c2, np.nan)
+    if chosen == "drives_yml" and without_heading == "expectation":
+        speed = _station_wind(conditions, drives_meta, "wind_speed_mps").to_numpy(float)
+        fill = used & ~np.isfinite(known) & np.isfinite(speed)
+        known = np.where(fill, 0.5 * speed**2, known)
+    have = used & np.isfinite(known)
+    total = float(weights[used].sum())
+    if total <= 0:
+        return float("nan"), 0.0
+    return (float(np.sum(weights[have] * known[have]) / total),
+            float(weights[have].sum() / total))
+
+
+def _with_crosswind(out: dict[str, Any], conditions: pd.DataFrame, w: pd.Series,
+                    drives_meta: Mapping[str, Any] | None, chosen: str, c2: np.ndarray,
+                    without_heading: str, label: str) -> dict[str, Any]:
+    """``out`` with ``crosswind_sq_mps2`` over every used run (:func:`_crosswind_over_used`)
+    and a note when the wind is known on part of them only."""
+    out["crosswind_sq_mps2"], share = _crosswind_over_used(conditions, w, drives_meta, chosen,
+                                                           c2, without_heading)
+    if share < 1.0 - 1e-9:
+        out["notes"].append(
+            f"wind ({label}): the wind is known on {100 * share:.0f} % of the used runs' duration; "
+            "the crosswind drag rise is removed for that share only (the other runs keep theirs "
+            "in f0)")
+    return out
 
 
 def wind_estimate(conditions: pd.DataFrame, weights: pd.Series,
@@ -226,8 +279,9 @@ def wind_estimate(conditions: pd.DataFrame, weights: pd.Series,
     ``auto`` (the anemometer when the used segments have it, else drives.yml), ``none``. The used
     segments are split into two directions by heading; v_w is the lower of the two
     directions' duration-weighted mean along-road wind speeds (magnitudes). ``crosswind_sq_mps2``
-    is the duration-weighted mean square crosswind E[c²] of the same runs, (m/s)² (None
-    without a wind source). Runs without a GNSS heading under a drives.yml wind: with
+    is the duration-weighted mean square crosswind E[c²] over every used run, (m/s)², a run
+    without a wind value counting zero (:func:`_crosswind_over_used`; None without a wind
+    source). Runs without a GNSS heading under a drives.yml wind: with
     ``without_heading: expectation`` the wind's expectation over road directions
     (:func:`_expected_over_directions`, ASSUMED and noted), with ``none`` no wind correction.
     Returns ``{"wind_speed_mps", "wind_source", "headwind_by_direction_mps",
@@ -256,20 +310,28 @@ def wind_estimate(conditions: pd.DataFrame, weights: pd.Series,
              "drives_yml": "drives.yml (stationary anemometer)"}[chosen]
     u, c2 = _segment_wind(conditions, drives_meta, chosen)
     heading = conditions["heading_deg"].to_numpy(float)
-    ok = (w.to_numpy(float) > 0) & np.isfinite(u) & np.isfinite(heading)
+    used = w.to_numpy(float) > 0
+    ok = used & np.isfinite(u) & np.isfinite(heading)
     if not ok.any():
         expected = (_expected_over_directions(conditions, w, drives_meta, label)
                     if chosen == "drives_yml" and without_heading == "expectation"
-                    and not np.isfinite(heading[w.to_numpy(float) > 0]).any() else {})
+                    and not np.isfinite(heading[used]).any() else {})
         if expected:
             return {**out, **expected}
-        why = ("no used run has the anemometer signals and a GNSS heading" if chosen == "anemometer"
+        if chosen == "anemometer" and np.isfinite(c2[used]).any():
+            out["wind_source"] = label
+            out["notes"].append(f"wind ({label}): no used run has a GNSS heading to tell the two "
+                                "directions apart, so w1 does not apply; the crosswind is the "
+                                "anemometer's")
+            return _with_crosswind(out, conditions, w, drives_meta, chosen, c2, without_heading,
+                                   label)
+        why = ("no used run has the anemometer signals" if chosen == "anemometer"
                else "drives.yml needs wind_speed_mps and wind_from_deg, and the runs a GNSS "
                     "heading, to resolve the along-road wind and the crosswind")
         out["notes"].append(f"wind ({label}): {why}")
         return out
     ww = w.to_numpy(float)[ok]
-    out["crosswind_sq_mps2"] = float(np.sum(ww * c2[ok]) / np.sum(ww))
+    out = _with_crosswind(out, conditions, w, drives_meta, chosen, c2, without_heading, label)
     groups = _direction_groups(heading[ok], ww)
     means = [float(np.sum(ww[groups == k] * u[ok][groups == k]) / np.sum(ww[groups == k]))
              for k in (0, 1) if np.any(groups == k)]
@@ -293,4 +355,5 @@ __all__ = [
     "ambient_means",
     "coverage_notes",
     "wind_estimate",
+    "station_headwind_mps",
 ]

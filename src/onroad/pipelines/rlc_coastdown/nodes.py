@@ -63,6 +63,7 @@ from onroad.rlc import (
     trim_stage,
 )
 from onroad.pipelines.rlc_coastdown.balance import balance_directions, leg_ids, normalise_conditions
+from onroad.pipelines.rlc_coastdown.wind import remove_along_road_wind
 from onroad.pipelines.rlc_coastdown.compound import merge_level_cases  # noqa: F401 (API)
 from onroad.pipelines.rlc_coastdown.transform import TRANSFORMS, coastdown_time_contributions
 from onroad.stages import Chain, Stage
@@ -355,6 +356,8 @@ CHAIN = Chain(
         Stage("compute_force", compute_force, "coast_forces", "transformation",
               extras=("vehicle",)),
         Stage("normalise_conditions", normalise_conditions, "coast_normalised", "transformation"),
+        Stage("remove_along_road_wind", remove_along_road_wind, "coast_dewinded",
+              "transformation", extras=("drives_meta",)),
         Stage("balance_directions", balance_directions, "velocity_bins", "transformation"),
         Stage("fit_road_load", fit_road_load, "road_load_fit", "mining", extras=("vehicle",)),
     ),

@@ -72,6 +72,14 @@ class NormaliseConditions(StageParams):
     iterations: int | None = None
 
 
+class RemoveAlongRoadWind(StageParams):
+    """``remove_along_road_wind``: the wind source of each run's linear wind drag and the plain
+    fit that gives f2."""
+
+    source: str | None = None
+    fit: NormaliseFit | None = None
+
+
 class BalanceDirections(StageParams):
     """``balance_directions``: the direction-antisymmetric term per drive (grade offset N, wind
     slope N/(km/h)), its data requirements (counts, km/h, t-value, share)."""
@@ -110,6 +118,7 @@ STAGE_PARAMS = {
     "bin_by_speed": BinBySpeed,
     "compute_force": ComputeForce,
     "normalise_conditions": NormaliseConditions,
+    "remove_along_road_wind": RemoveAlongRoadWind,
     "balance_directions": BalanceDirections,
     "coastdown_precision": CoastdownPrecision,
     "merge_cases": MergeCases,
