@@ -86,6 +86,18 @@ cycle_simulation:
                                   # 99.5th percentile of regenerative motor power (W if a number)
       min_speed_kmh: 5.0
     aux_power_w: 0.0              # used only where aux_power_w is not logged
+    wind:                         # the replayed drive's own wind on its road load (the estimate's
+                                  # is without wind at reference conditions): 3.6^2 f2 (2 v u + u^2
+                                  # + (k + 1/2) c^2) per interval (docs/cycle_simulation.md)
+      source: none                # drives_yml (station wind on the GNSS track) | anemometer | auto (the
+                                  # anemometer where it covers half the drive, else drives.yml) | none.
+                                  # none by default: the added wind moves the drivetrain-loss fit's drag
+                                  # separation (taycan seed 31 winter: replay 1.2 -> 4.4 %); the anemometer's
+                                  # speed gain error would enter every interval
+      yaw_drag_per_rad2: 3.0      # ASSUMED k of c_d(yaw) = c_d0 (1 + k yaw^2), 1/rad^2, as the road-load
+                                  # chains' reference_conditions; vehicle.yml's value wins
+      heading_window_m: 50.0      # road length of the GNSS track heading the station wind is projected on, m
+      min_anemometer_share: 0.5   # auto: the anemometer when it covers this share of the intervals
     can_speed_scale:              # the CAN speed divided by its median ratio to the GNSS speed
       method: gnss                # (the wheel-speed bias, ~1-3 %: a replay scales with it) | none
       min_speed_kmh: 20.0         # samples above this GNSS speed count, km/h

@@ -37,6 +37,28 @@ def flat_drives(drives_meta: Mapping[str, Any] | None) -> set[str]:
     return out
 
 
+def station_winds(drives_meta: Mapping[str, Any] | None) -> dict[str, dict[str, float | None]]:
+    """Per drive the stationary anemometer's wind that drives.yml states: ``wind_speed_mps``
+    (m/s) and ``wind_from_deg`` (deg, where the wind comes from; None when not stated). Drives
+    without a finite ``wind_speed_mps`` are left out."""
+    out: dict[str, dict[str, float | None]] = {}
+    for drive, meta in (drives_meta or {}).items():
+        if not isinstance(meta, Mapping):
+            continue
+        try:
+            speed = float(meta.get("wind_speed_mps"))
+        except (TypeError, ValueError):
+            continue
+        if not np.isfinite(speed):
+            continue
+        try:
+            frm = float(meta["wind_from_deg"]) if meta.get("wind_from_deg") is not None else None
+        except (TypeError, ValueError):
+            frm = None
+        out[str(drive)] = {"wind_speed_mps": speed, "wind_from_deg": frm}
+    return out
+
+
 def value_mask(primary: pd.DataFrame, column: str, value: str | None) -> np.ndarray:
     """Samples whose ``column`` (``suspension_level`` / ``drive_mode``) is ``value``; with
     ``value`` None the samples of the drives that never have one (not logged, not in

@@ -183,7 +183,8 @@ def true_share(decel_mps2, speed_kmh) -> np.ndarray:
 def synthetic_drive(name: str, seed: int, duration_s: float = 900.0, gap_at_s: float | None = 400.0,
                     mode: str = "normal", gearbox: tuple[float, float] | None = None,
                     liftoff_n: float | None = None, blend: bool = False,
-                    torque_gain: float = 1.0, heating_w: float = 0.0) -> pd.DataFrame:
+                    torque_gain: float = 1.0, heating_w: float = 0.0,
+                    headwind_mps: float = 0.0) -> pd.DataFrame:
     """One 10 Hz drive of ``drives_primary`` simulated forward with the truth above.
 
     Speed: smooth random accelerations (stops included); grade from a known altitude profile;
@@ -199,7 +200,9 @@ def synthetic_drive(name: str, seed: int, duration_s: float = 900.0, gap_at_s: f
     :func:`true_share` of the braking demand is regenerated (friction takes the rest; default:
     all of it above 5 km/h). ``torque_gain``: logged / true motor torque. ``heating_w``: cabin
     heating added to the auxiliary power (logged in ``aux_power_w``), decaying from twice that
-    at the start (warm-up) with a 300 s time constant.
+    at the start (warm-up) with a 300 s time constant. The drive heads due north on a straight
+    road (GNSS positions logged); ``headwind_mps``: a wind from the north, m/s, adds
+    f2·((v + 3.6·u)² − v²) to the road load while moving.
     """
     from onroad.schema import PRIMARY_COLUMNS
 
@@ -227,6 +230,9 @@ def synthetic_drive(name: str, seed: int, duration_s: float = 900.0, gap_at_s: f
     level = np.where(v < 65.0, "medium", "low")
     f_road = np.where(level == "medium", TRUE_ROAD_LOAD["medium"].force_n(v),
                       TRUE_ROAD_LOAD["low"].force_n(v))
+    f2 = np.where(level == "medium", TRUE_ROAD_LOAD["medium"].f2_n_per_kmh2,
+                  TRUE_ROAD_LOAD["low"].f2_n_per_kmh2)
+    f_road = f_road + f2 * ((v + 3.6 * headwind_mps) ** 2 - v**2)
     force = np.where(v > 0, f_road, 0.0) + (m + m_rot) * a + m * 9.80665 * sin_grade
     ratios = np.array(veh["gear_ratios"])
     brake = force < 0 if liftoff_n is None else force < -float(liftoff_n)
@@ -260,6 +266,7 @@ def synthetic_drive(name: str, seed: int, duration_s: float = 900.0, gap_at_s: f
         altitude_m=alt, pitch_deg=np.rad2deg(np.arcsin(sin_grade)) + 0.5,
         acceleration_mps2=a, motor_speed_radps=omega, mechanical_power_w=torque * omega,
         battery_power_w=p_batt, gear_ratio=ratios[gear - 1], gap=False,
+        latitude_deg=48.0 + np.degrees(s_m / 6_371_000.0), longitude_deg=11.0,
     )
     if gap_at_s is not None:
         g = (t >= gap_at_s) & (t < gap_at_s + 3.0)
@@ -275,21 +282,24 @@ def synthetic_drive(name: str, seed: int, duration_s: float = 900.0, gap_at_s: f
 @functools.lru_cache(maxsize=8)
 def _primary(n: int, mode: str, gearbox: tuple[float, float] | None,
              liftoffs: tuple[float | None, ...] | None, blend: bool, torque_gain: float,
-             heating_w: float) -> pd.DataFrame:
+             heating_w: float, headwind_mps: float = 0.0) -> pd.DataFrame:
     lift = liftoffs or (None,) * n
     return pd.concat([synthetic_drive(f"drive_{i:03d}", seed=i, mode=mode, gearbox=gearbox,
                                       liftoff_n=lift[i % len(lift)], blend=blend,
-                                      torque_gain=torque_gain, heating_w=heating_w)
+                                      torque_gain=torque_gain, heating_w=heating_w,
+                                      headwind_mps=headwind_mps)
                       for i in range(n)], ignore_index=True)
 
 
 def synthetic_primary(n: int = 3, mode: str = "normal",
                       gearbox: tuple[float, float] | None = None,
                       liftoffs: tuple[float | None, ...] | None = None, blend: bool = False,
-                      torque_gain: float = 1.0, heating_w: float = 0.0) -> pd.DataFrame:
+                      torque_gain: float = 1.0, heating_w: float = 0.0,
+                      headwind_mps: float = 0.0) -> pd.DataFrame:
     """``n`` synthetic drives (cached; a copy is returned); ``liftoffs``: the recuperation
     (lift-off force, N) of drive i is ``liftoffs[i % len]``; the rest as
     :func:`synthetic_drive`."""
-    return _primary(n, mode, gearbox, liftoffs, blend, torque_gain, heating_w).copy()
+    return _primary(n, mode, gearbox, liftoffs, blend, torque_gain, heating_w,
+                    headwind_mps).copy()
 
 

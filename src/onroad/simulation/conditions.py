@@ -14,7 +14,8 @@ Sub-Annex 4 section 4.5.5::
 and, where the estimate scaled f0 to the test mass (GTR 15 §4.5.4, ``f0 − K1 = f0·TM/m_av``),
 back to the mass the campaign was driven at: ``f0_drive = f0_ref / (1 + K0 (T − T_ref)) ·
 m_av / TM``. The wind correction w1 belongs to the day of the estimate's runs and is not put
-back (a replayed drive has its own wind).
+back: a replayed drive has its own (``replay.wind``, :mod:`onroad.simulation.replay_wind`,
+off by default).
 
 A drive without ambient values, or an estimate without a reference-conditions block, keeps the
 as-driven coefficients (and says so). Plain numerics.

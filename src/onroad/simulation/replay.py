@@ -93,6 +93,9 @@ def replay_drive(prepared: DriveIntervals, setup: VehicleSetup,
         "aux_source": p.aux_source,
         "grade_source": p.grade_source,
         "in_headline": p.in_headline,
+        "wind_source": p.wind_source,
+        "wind_drag_kwh": (float(np.sum(p.wind_drag_n * kin.speed_kmh / 3.6 * dt) / J_PER_KWH)
+                          if p.wind_drag_n is not None else 0.0),
         "simulated_mech_positive_kwh": float(
             np.sum(np.maximum(sim_gear.series["mechanical_power_w"], 0) * dt) / J_PER_KWH
         ),

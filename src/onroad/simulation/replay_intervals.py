@@ -25,6 +25,7 @@ from onroad.physics.road_load import RoadLoad
 from onroad.signals.filters import smooth
 from onroad.signals.segments import runs
 from onroad.simulation.cycles import IntervalKinematics
+from onroad.simulation.replay_wind import IntervalWind, interval_wind, no_wind
 from onroad.simulation.replay_signals import (
     aux_power_on_intervals,
     interval_values,
@@ -54,21 +55,29 @@ def resistance_by_level(
     levels: np.ndarray,
     models: Mapping[str, RoadLoad],
     default: RoadLoad,
+    wind: IntervalWind | None = None,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Driving resistance per interval from the logged suspension level, N.
 
     Each interval uses the model of its level where one is given, else ``default`` (the drive
-    mode's model). Returns the force, a bool mask of intervals that used the default and the
-    road-load case label per interval (the level, or :data:`DEFAULT_CASE`).
+    mode's model), plus the drag change of the drive's ``wind`` with that model's f2
+    (:mod:`onroad.simulation.replay_wind`; none: calm). Returns the force, a bool mask of
+    intervals that used the default and the road-load case label per interval (the level, or
+    :data:`DEFAULT_CASE`).
     """
-    force = default.force_n(speed_kmh)
+    wind = wind if wind is not None else no_wind(speed_kmh.size)
+
+    def force_of(model: RoadLoad) -> np.ndarray:
+        return model.force_n(speed_kmh) + wind.drag_change_n(model.f2_n_per_kmh2, speed_kmh)
+
+    force = force_of(default)
     used_default = np.ones(speed_kmh.size, dtype=bool)
     case = np.full(speed_kmh.size, DEFAULT_CASE, dtype=object)
     lv = np.asarray(levels, dtype=object)
     for level, model in models.items():
         sel = np.array([x == level for x in lv], dtype=bool)
         if sel.any():
-            force = np.where(sel, model.force_n(speed_kmh), force)
+            force = np.where(sel, force_of(model), force)
             used_default &= ~sel
             case[sel] = level
     return force, used_default, case
@@ -177,6 +186,8 @@ class DriveIntervals:
     road_load_case: np.ndarray | None = None
     aux_source: str = "logged"
     pedal_pct: np.ndarray | None = None
+    wind_source: str = "none"
+    wind_drag_n: np.ndarray | None = None
 
     @property
     def in_headline(self) -> bool:
@@ -193,6 +204,7 @@ def prepare_drive(
     aux_default_w: float = 0.0,
     flat: bool = False,
     idle_power_w: float = 0.0,
+    station_wind: Mapping[str, Any] | None = None,
 ) -> DriveIntervals:
     """Valid intervals, kinematics, grade, road load and logged signals of one drive.
 
@@ -214,6 +226,8 @@ def prepare_drive(
         flat: the campaign declares the drive flat (drives.yml ``road_grade: flat``).
         idle_power_w: the drivetrain standby power, W: a standstill estimate of the auxiliary
             power is the battery power at standstill minus this.
+        station_wind: the drive's drives.yml ``wind_speed_mps`` / ``wind_from_deg`` (or None);
+            with ``options["wind"]`` it sets the drive's own wind (:func:`interval_wind`).
 
     The auxiliary (and heating) power is the logged ``aux_power_w`` (``aux_source: logged``);
     a drive that does not log it gets the median battery power at standstill minus the standby
@@ -222,7 +236,8 @@ def prepare_drive(
 
     Steps: the valid samples (:func:`_valid_samples`) and the intervals between two consecutive
     ones, the kinematics with the grade (:func:`_drive_kinematics`), the auxiliary power, the
-    road load per suspension level (:func:`resistance_by_level`) and the logged neutral, brake,
+    drive's wind (:func:`interval_wind`), the road load per suspension level with it
+    (:func:`resistance_by_level`) and the logged neutral, brake,
     gear, motor and pedal signals (:mod:`onroad.simulation.replay_signals`).
     """
     name = str(drive["drive"].iloc[0]) if "drive" in drive and len(drive) else "?"
@@ -233,8 +248,12 @@ def prepare_drive(
     kin, grade_source = _drive_kinematics(d, t, v_raw, valid, start, options, flat)
     aux, aux_logged, aux_source = aux_power_on_intervals(d, valid, start, options, aux_default_w,
                                                          idle_power_w)
-    resist, used_default, case = resistance_by_level(kin.speed_kmh, suspension_levels(d, start),
-                                                     suspension_models, default_road_load)
+    distance_m = np.concatenate(([0.0], np.cumsum(np.diff(t) * np.nan_to_num(v_raw[:-1]) / 3.6)))
+    wind = interval_wind(d, start, kin.speed_kmh, distance_m, station_wind, options.get("wind"))
+    levels = suspension_levels(d, start)
+    resist, used_default, case = resistance_by_level(kin.speed_kmh, levels, suspension_models,
+                                                     default_road_load, wind)
+    calm, _, _ = resistance_by_level(kin.speed_kmh, levels, suspension_models, default_road_load)
     neutral, braking = logged_flags(d, start, options)
     gear = logged_gear(d, start, n_gears)
     rpm_m, trq_m = logged_motor(d, start, neutral)
@@ -242,6 +261,7 @@ def prepare_drive(
         name, kin, resist, used_default, neutral, braking, gear, aux, rpm_m, trq_m,
         interval_values(p_batt, start), grade_source, aux_logged,
         int(t.size), int((~valid).sum()), case, aux_source, logged_pedal(d, start),
+        wind.source, resist - calm,
     )
 
 

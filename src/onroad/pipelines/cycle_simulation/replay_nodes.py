@@ -18,7 +18,7 @@ import numpy as np
 import pandas as pd
 from tqdm.auto import tqdm
 
-from onroad.campaign_facts import flat_drives
+from onroad.campaign_facts import flat_drives, station_winds
 from onroad.pipelines.cycle_simulation.settings import (
     DriveRoadLoads,
     driven_mass,
@@ -46,6 +46,7 @@ from onroad.simulation.replay import (
     summarise_replay,
 )
 from onroad.simulation.replay_intervals import DriveIntervals, ReplayError, prepare_drive
+from onroad.simulation.replay_wind import wind_options
 from onroad.simulation.shaft_torque import on_shaft_torque_axis, power_scale_of
 from onroad.simulation.speed_scale import can_speed_scale
 from onroad.simulation.vehicle_setup import VehicleSetup
@@ -211,8 +212,9 @@ def replay_drives(
     mass_kg, mass_note = driven_mass(vehicle)
     log.info("replay: %s", mass_note)
     setups = _setups(runs, {**dict(vehicle), "test_mass_kg": mass_kg}, sim)
+    replay = {**dict(replay), "wind": wind_options(replay, vehicle)}
     prepared, notes = _prepare(drives_primary, setups, _drive_road_loads(estimated, runs, replay),
-                               replay, flat_drives(drives_meta), sim)
+                               replay, flat_drives(drives_meta), sim, station_winds(drives_meta))
     if not prepared:
         log.warning("replay: no drive could be replayed")
         return (pd.DataFrame(columns=list(DRIVE_REPLAY_COLUMNS)), pd.DataFrame(),
@@ -362,7 +364,8 @@ def _setups(runs: Mapping[str, Mapping[str, Any]], vehicle: Mapping[str, Any],
 
 def _prepare(drives_primary: pd.DataFrame, setups: Mapping[str, VehicleSetup],
              conditions: DriveRoadLoads, replay: Mapping[str, Any], flat: set[str],
-             sim: Mapping[str, Any]) -> tuple[dict[str, tuple[DriveIntervals, str]], dict]:
+             sim: Mapping[str, Any], winds: Mapping[str, Mapping[str, Any]] | None = None,
+             ) -> tuple[dict[str, tuple[DriveIntervals, str]], dict]:
     from onroad.cases import FIXED_MODE
 
     min_km = float(replay.get("min_distance_km", 0.0))
@@ -379,7 +382,8 @@ def _prepare(drives_primary: pd.DataFrame, setups: Mapping[str, VehicleSetup],
         levels, default, notes[str(drive)] = conditions.for_drive(d, mode, s.road_load)
         try:
             prep = prepare_drive(d, default, levels, replay, s.n_gears, s.aux_power_w,
-                                 flat=str(drive) in flat, idle_power_w=float(sim["idle_power_w"]))
+                                 flat=str(drive) in flat, idle_power_w=float(sim["idle_power_w"]),
+                                 station_wind=(winds or {}).get(str(drive)))
         except ReplayError as exc:
             log.warning("replay: %s", exc)
             continue
