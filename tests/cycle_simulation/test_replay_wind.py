@@ -24,31 +24,31 @@ def _straight(bearing_deg: float, n: int = 400, step_m: float = 2.5) -> pd.DataF
     return pd.DataFrame({"latitude_deg": lat, "longitude_deg": lon, "distance_m": s})
 
 
+def _wind_at_100(d: pd.DataFrame, station: dict | None, opts: dict):
+    """The wind of ``interval_wind`` on track ``d`` driven at 100 km/h, and that speed."""
+    start = np.arange(len(d) - 1)
+    v = np.full(start.size, 100.0)
+    return interval_wind(d, start, v, d["distance_m"].to_numpy(), station, opts), v
+
+
 def test_a_headwind_adds_the_drag_of_the_faster_air_in_km_per_h():
     """u = 5 m/s against a car at 100 km/h: f2·((100 + 18)² − 100²) = 109.9 N (a km/h / m/s
     mix-up would give 0.3 N or 1.4 kN)."""
-    d = _straight(0.0)
-    start = np.arange(len(d) - 1)
-    v = np.full(start.size, 100.0)
-    wind = interval_wind(d, start, v, d["distance_m"].to_numpy(),
-                         {"wind_speed_mps": 5.0, "wind_from_deg": 0.0},
-                         {"source": "drives_yml", "yaw_drag_per_rad2": 3.0})
+    wind, v = _wind_at_100(_straight(0.0), {"wind_speed_mps": 5.0, "wind_from_deg": 0.0},
+                           {"source": "drives_yml", "yaw_drag_per_rad2": 3.0})
     assert wind.source == "drives_yml"
     inner = slice(20, -20)  # ends: the heading window is cut short
     np.testing.assert_allclose(wind.drag_change_n(F2, v)[inner], F2 * (118.0**2 - 100.0**2))
 
 
 def test_tailwind_and_crosswind_follow_the_track_heading():
-    d_south = _straight(180.0)
-    start = np.arange(len(d_south) - 1)
-    v = np.full(start.size, 100.0)
     station = {"wind_speed_mps": 5.0, "wind_from_deg": 0.0}
     opts = {"source": "drives_yml", "yaw_drag_per_rad2": 3.0}
-    tail = interval_wind(d_south, start, v, d_south["distance_m"].to_numpy(), station, opts)
+    tail, v = _wind_at_100(_straight(180.0), station, opts)
     assert tail.headwind_mps[200] == pytest.approx(-5.0, abs=1e-6)
     assert tail.drag_change_n(F2, v)[200] == pytest.approx(F2 * (82.0**2 - 100.0**2))
     d_east = _straight(90.0)
-    cross = interval_wind(d_east, start, v, d_east["distance_m"].to_numpy(), station, opts)
+    cross, _ = _wind_at_100(d_east, station, opts)
     assert cross.headwind_mps[200] == pytest.approx(0.0, abs=1e-6)
     # crosswind drag rise 3.6² f2 (k + 1/2) c², constant in speed
     assert cross.drag_change_n(F2, v)[200] == pytest.approx(12.96 * F2 * 3.5 * 25.0)
@@ -59,18 +59,15 @@ def test_tailwind_and_crosswind_follow_the_track_heading():
 
 def test_without_positions_the_station_wind_counts_at_its_expectation():
     d = _straight(0.0).assign(latitude_deg=np.nan, longitude_deg=np.nan)
-    start = np.arange(len(d) - 1)
-    v = np.full(start.size, 100.0)
-    wind = interval_wind(d, start, v, d["distance_m"].to_numpy(),
-                         {"wind_speed_mps": 4.0, "wind_from_deg": 200.0},
-                         {"source": "auto", "yaw_drag_per_rad2": 3.0})
+    wind, v = _wind_at_100(d, {"wind_speed_mps": 4.0, "wind_from_deg": 200.0},
+                           {"source": "auto", "yaw_drag_per_rad2": 3.0})
     assert wind.source == "drives_yml, road direction unknown"
     # E[u] = 0, E[u²] = E[c²] = w²/2 = 8 (m/s)²
     np.testing.assert_allclose(wind.drag_change_n(F2, v), 12.96 * F2 * (8.0 + 3.5 * 8.0))
-    calm = interval_wind(d, start, v, d["distance_m"].to_numpy(), None, {"source": "auto"})
+    calm, _ = _wind_at_100(d, None, {"source": "auto"})
     assert calm.source == "none" and not calm.drag_change_n(F2, v).any()
     with pytest.raises(ValueError, match="replay.wind.source"):
-        interval_wind(d, start, v, d["distance_m"].to_numpy(), None, {"source": "lidar"})
+        _wind_at_100(d, None, {"source": "lidar"})
 
 
 def test_replay_of_windy_drives_recovers_their_energy_with_the_drives_yml_wind(
