@@ -37,6 +37,7 @@ from dataclasses import replace
 from typing import Any
 
 import numpy as np
+import pandas as pd
 
 from onroad.physics.units import KMH_PER_MPS
 from onroad.rlc import RoadLoadParameterError, aggregate_points, conditions_of
@@ -62,6 +63,8 @@ def remove_along_road_wind(data, params: dict, drives_meta: dict | None = None):
     if source == "none" or c.empty or not drives_meta:
         return data
     cond = conditions_of(data)
+    runs = pd.unique(c["segment"])  # the runs that still have contributions
+    cond = cond.loc[cond.index.isin(runs)]
     u_seg = station_headwind_mps(cond, drives_meta)
     known = u_seg.dropna()
     if known.empty:
