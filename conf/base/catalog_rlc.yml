@@ -36,6 +36,10 @@
   type: MemoryDataset
   copy_mode: assign
   metadata: {kedro-viz: {layer: feature}}
+"rlc_coastdown.{case}.coast_dewinded":   # forces without each run's along-road wind linear drag
+  type: MemoryDataset
+  copy_mode: assign
+  metadata: {kedro-viz: {layer: feature}}
 "rlc_coastdown.{case}.merged_bins":   # compound cases: the levels' bins merged by speed band
   type: MemoryDataset
   copy_mode: assign
