@@ -29,6 +29,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from onroad.campaign_facts import station_winds
 from onroad.physics.wind_correction import (
     along_road_headwind_mps,
     crosswind_mps,
@@ -161,9 +162,10 @@ def _direction_groups(heading: np.ndarray, weights: np.ndarray) -> np.ndarray:
 def _station_wind(conditions: pd.DataFrame, drives_meta: Mapping[str, Any] | None,
                   key: str) -> pd.Series:
     """Per segment its drive's drives.yml value ``key`` (``wind_speed_mps`` m/s or
-    ``wind_from_deg`` deg), NaN where the drive has none."""
-    meta = {str(k): dict(v or {}) for k, v in (drives_meta or {}).items()}
-    return conditions["drive"].map(lambda d: meta.get(d, {}).get(key)).astype(float)
+    ``wind_from_deg`` deg; :func:`onroad.campaign_facts.station_winds`), NaN where the drive
+    has none."""
+    winds = station_winds(drives_meta)
+    return conditions["drive"].map(lambda d: winds.get(str(d), {}).get(key)).astype(float)
 
 
 def _segment_wind(conditions: pd.DataFrame, drives_meta: Mapping[str, Any] | None,
@@ -241,7 +243,7 @@ def _crosswind_over_used(conditions: pd.DataFrame, w: pd.Series,
     without any wind source zero."""
     weights = w.to_numpy(float)
     used = weights > 0
-    known = np.where(np.isfinite(c2), c2, np.nan)
+    known = np.asarray(c2, dtype=float)
     if chosen == "drives_yml" and without_heading == "expectation":
         speed = _station_wind(conditions, drives_meta, "wind_speed_mps").to_numpy(float)
         fill = used & ~np.isfinite(known) & np.isfinite(speed)

@@ -251,9 +251,10 @@ def prepare_drive(
     distance_m = np.concatenate(([0.0], np.cumsum(np.diff(t) * np.nan_to_num(v_raw[:-1]) / 3.6)))
     wind = interval_wind(d, start, kin.speed_kmh, distance_m, station_wind, options.get("wind"))
     levels = suspension_levels(d, start)
-    resist, used_default, case = resistance_by_level(kin.speed_kmh, levels, suspension_models,
-                                                     default_road_load, wind)
-    calm, _, _ = resistance_by_level(kin.speed_kmh, levels, suspension_models, default_road_load)
+    calm, used_default, case = resistance_by_level(kin.speed_kmh, levels, suspension_models,
+                                                   default_road_load)
+    resist = calm if wind.source == "none" else resistance_by_level(
+        kin.speed_kmh, levels, suspension_models, default_road_load, wind)[0]
     neutral, braking = logged_flags(d, start, options)
     gear = logged_gear(d, start, n_gears)
     rpm_m, trq_m = logged_motor(d, start, neutral)
