@@ -123,9 +123,11 @@ cycle_simulation:
       max_slope_change: 0.15      # bound on |1/a - 1| (regressor model: |a - 1|) of the slopes
       nuisance_speed_step_kmh: 10.0   # speed cells of the road-load nuisance term
       min_cell_intervals: 20      # 1-s rows per cell and gear for drag and road load to separate
-      max_drag_std_nm: 1.0        # the separated drag must be determined to this (jackknife std over
-                                  # drives at the median motor speed, N m; 1 N m at 8000 1/min is
-                                  # 0.84 kW), else it is fitted with the road load (and said so)
+      max_drag_std_nm: 0.5        # the separated drag must be determined to this (jackknife std over
+                                  # drives at the median motor speed, N m), else it is fitted with the
+                                  # road load (and said so). 0.5 N m is ~11 N at the wheels behind an
+                                  # 8:1 reduction on 0.36 m tyres, ~3 % of the road load at 100 km/h:
+                                  # below the replay's 4 % aim (1 N m, the former value, was ~6 %)
       min_regen_intervals: 200    # rows regenerating beyond min_regen_torque_nm needed to fit
       min_regen_torque_nm: 10.0   # the mesh efficiency apart from the torque gain (else eta = 1)
       window_intervals: 10        # regression rows are means over this many intervals (1 s)

@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from onroad import project_config
 from onroad.simulation.drivetrain_loss import (
     DRAG_SEPARATED,
     DRAG_UNDETERMINED,
@@ -80,6 +81,26 @@ def test_a_drag_the_campaign_does_not_determine_is_not_taken_apart():
     assert lax.drag_source == DRAG_SEPARATED
     assert abs(_drag_at_nm(lax) - TRUE_DRAG_NM) > 1.0
     assert abs(_drag_at_nm(strict) - TRUE_DRAG_NM) < abs(_drag_at_nm(lax) - TRUE_DRAG_NM)
+
+
+def test_the_project_default_rejects_a_separation_that_moves_the_drag_by_a_few_newtons():
+    """Per-drive road-load errors of up to +-17 N (a breeze, a warmer tyre), each gear driven by
+    other drives: the jackknife std of the separated drag is ~0.7 N m. The former limit (1 N m)
+    took that separation, a drag 0.4 N m (~9 N at the wheels in top gear, ~2 % of a motorway
+    road load) too high; the project's conf default leaves it out and fits the drag with the
+    road load, within 0.15 N m of the truth."""
+    default = project_config.project_parameters()["cycle_simulation"]["replay"][
+        "drivetrain_loss_fit"]["max_drag_std_nm"]
+    rng = np.random.default_rng(5)
+    errors = [0.3 * e for e in (50.0, -45.0, 15.0, 55.0, -35.0, -55.0)]
+    frames = [_drive(rng, (1 + i % 2,), e) for i, e in enumerate(errors)]
+    former = fit_drivetrain_loss(frames, {**OPTIONS, "max_drag_std_nm": 1.0})
+    assert former.drag_source == DRAG_SEPARATED
+    assert _drag_at_nm(former) - TRUE_DRAG_NM > 0.3
+    loss = fit_drivetrain_loss(frames, {**OPTIONS, "max_drag_std_nm": default})
+    assert loss.drag_source == DRAG_UNDETERMINED
+    assert any("jackknife" in n and f"max_drag_std_nm {default:g}" in n for n in loss.notes)
+    assert abs(_drag_at_nm(loss) - TRUE_DRAG_NM) < 0.15
 
 
 def test_too_few_drives_to_check_the_separation_are_said_so():

@@ -139,7 +139,7 @@ def fit_drivetrain_loss(
     ``|a - 1|``, default 0.15), ``nuisance_speed_step_kmh`` (speed cell of the road-load
     nuisance, default 10), ``min_cell_intervals`` (rows per cell and gear for the drag to count
     as separable, default 20), ``max_drag_std_nm`` (the separated drag's jackknife standard
-    deviation over drives must not exceed this, N m, default 1; else, or with fewer than three
+    deviation over drives must not exceed this, N m, default 0.5; else, or with fewer than three
     drives, the drag is fitted with the road load, :func:`_separated_drag_std_nm`),
     ``min_regen_intervals`` (rows with a regenerating torque beyond
     ``min_regen_torque_nm``, default 10 N m, needed to fit ``a_neg``; fewer: ``eta = 1``
@@ -179,7 +179,7 @@ def fit_drivetrain_loss(
     coef = _robust_fit(x, y, lo, hi, f_scale)
     if drag.mode == "fit" and drag.nuisance:
         std_nm, limit_nm = _separated_drag_std_nm(data, x, y, lo, hi, names, coef, f_scale), float(
-            options.get("max_drag_std_nm", 1.0))
+            options.get("max_drag_std_nm", 0.5))
         if not std_nm <= limit_nm:  # NaN (one drive) too: the separation is not checked
             spread = (f"varies by {std_nm:.2f} N m (jackknife over the {n_drives} drives) > "
                       f"max_drag_std_nm {limit_nm:g}" if np.isfinite(std_nm)
