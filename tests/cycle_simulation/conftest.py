@@ -40,6 +40,10 @@ def replay_params() -> dict:
                                 "f_scale_nm": 2.0, "min_intervals": 200,
                                 "max_efficiency_loss": 0.1},
         "smoothing": {"method": "none"},
+        # the synthetic vehicle (cs_synthetic, blend=False) regenerates every braking force up to
+        # its motor limits, at any deceleration: keeping the share above the drives' hardest
+        # braking is its truth (the project's default assumes friction takes harder braking)
+        "blending": {"above_observed_decel": "constant_share"},
         "grade_source": "altitude",
         "altitude_window_m": 200.0,
         "grade_min_speed_kmh": 5.0,

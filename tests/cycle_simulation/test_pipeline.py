@@ -80,6 +80,8 @@ def _catalog(tmp_path, n_gears=2, reference=True, estimated=None, params_patch=N
     params["figures"]["cycles"] = list(cycles)
     for k, v in (params_patch or {}).items():
         params[k] = v
+    # the synthetic vehicle regenerates every braking force at any deceleration (conftest)
+    params["replay"]["blending"]["above_observed_decel"] = "constant_share"
     est = estimated or estimated_parameters(n_gears)
     drives = synthetic_primary(2) if replay else synthetic_primary(2).iloc[:0]
     feed = {

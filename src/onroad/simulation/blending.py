@@ -144,13 +144,21 @@ def estimate_blend(frames: Sequence[pd.DataFrame], options: Mapping[str, Any] | 
 
     Per cell ``s = sum(T_logged w dt) / sum(T_demand w dt)`` over its intervals (the regenerated
     over the demanded braking energy at the motor, so the noise of single samples averages out),
-    clipped to 0..1. Cells with fewer than ``min_intervals_per_cell`` intervals take the value of
-    the nearest populated cell in deceleration at the same speed, else of the nearest populated
-    speed row (their ``n_intervals`` is 0). None when fewer than ``min_intervals`` braking
-    intervals are given.
+    clipped to 0..1. Cells with fewer than ``min_intervals_per_cell`` intervals are filled
+    (their ``n_intervals`` is 0, :func:`_fill_cells`): below a speed column's highest populated
+    deceleration from the nearest populated cell; above it as ``above_observed_decel`` says;
+    columns without any data from the nearest populated column. None when fewer than
+    ``min_intervals`` braking intervals are given.
+
+    ``above_observed_decel``: ``constant_force`` (default) keeps the regenerated *force* of the
+    highest deceleration the drives showed, ``s(b) = s_max b_max / b``: harder braking than the
+    campaign's is taken by the friction brakes, as a series-blending controller does above its
+    regeneration threshold, and the estimate claims no regeneration capacity it has not seen.
+    ``constant_share`` keeps the share (the regenerated force grows with the deceleration).
 
     Options (conf ``replay.blending``): ``decel_edges_mps2``, ``speed_edges_kmh`` (cell edges),
-    ``min_intervals_per_cell`` (default 20), ``min_intervals`` (default 200).
+    ``min_intervals_per_cell`` (default 20), ``min_intervals`` (default 200),
+    ``above_observed_decel``.
     """
     opts = dict(options or {})
     rows = [f for f in frames if f is not None and len(f)]
@@ -177,23 +185,39 @@ def estimate_blend(frames: Sequence[pd.DataFrame], options: Mapping[str, Any] | 
     ok = (cnt >= int(opts.get("min_intervals_per_cell", 20))) & (den < 0.0)
     share = np.full(shape, np.nan)
     share[ok] = np.clip(num[ok] / den[ok], 0.0, 1.0)
-    share = _fill_nearest(share)
-    n = np.where(ok, cnt, 0.0)
     centres_b = 0.5 * (b_edges[1:] + b_edges[:-1])
     centres_v = 0.5 * (v_edges[1:] + v_edges[:-1])
+    above = str(opts.get("above_observed_decel", "constant_force"))
+    if above not in ABOVE_OBSERVED:
+        raise BlendError(f"replay.blending.above_observed_decel must be one of {ABOVE_OBSERVED}, "
+                         f"got {above!r} (conf/base/parameters_cycle_simulation.yml)")
+    share = _fill_cells(share, centres_b, above == "constant_force")
+    n = np.where(ok, cnt, 0.0)
     return RegenBlend(centres_b, centres_v, share, n, source)
 
 
-def _fill_nearest(share: np.ndarray) -> np.ndarray:
-    """Empty cells (NaN): nearest populated cell along the deceleration axis in the same speed
-    column, then columns without any data from the nearest populated column."""
+ABOVE_OBSERVED = ("constant_force", "constant_share")
+"""``replay.blending.above_observed_decel``: the regenerated share at decelerations harder than
+any the drives showed (see :func:`estimate_blend`)."""
+
+
+def _fill_cells(share: np.ndarray, decel_mps2: np.ndarray, constant_force: bool) -> np.ndarray:
+    """Empty cells (NaN) of the share grid (rows: deceleration cells centred at ``decel_mps2``,
+    m/s^2; columns: speed cells). Per speed column: the nearest populated cell along the
+    deceleration axis; above the column's highest populated cell, with ``constant_force``,
+    that cell's regenerated force (``s_max b_max / b``). Then columns without any data from the
+    nearest populated column."""
     out = share.copy()
     for j in range(out.shape[1]):
         col = out[:, j]
         have = np.flatnonzero(np.isfinite(col))
         if have.size:
             idx = have[np.abs(np.arange(col.size)[:, None] - have[None, :]).argmin(axis=1)]
-            out[:, j] = col[idx]
+            filled = col[idx]
+            if constant_force:
+                top = have[-1]
+                filled[top + 1:] = col[top] * decel_mps2[top] / decel_mps2[top + 1:]
+            out[:, j] = filled
     have = np.flatnonzero(np.isfinite(out[0]))
     if have.size == 0:
         raise BlendError("regen blend: no cell has enough braking intervals")

@@ -1,0 +1,70 @@
+"""Brake blending above the hardest braking the drives showed.
+
+Braking rows (:data:`onroad.simulation.blending.BLEND_COLUMNS`) are built directly for a
+series-blending controller: the motor regenerates the whole braking demand up to a threshold
+deceleration and a constant force above it (the friction brakes take the rest), so the
+regenerated share is ``min(1, b_t / b)``. The drives brake up to 2.5 m/s^2; the cycles and the
+replayed drives of other folds brake harder.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from onroad.simulation.blending import BLEND_COLUMNS, BlendError, estimate_blend
+
+THRESHOLD_MPS2 = 2.0
+OPTIONS = {"min_intervals_per_cell": 20, "min_intervals": 200}
+
+
+def _true_share(decel_mps2):
+    return np.minimum(1.0, THRESHOLD_MPS2 / np.asarray(decel_mps2, dtype=float))
+
+
+def _braking_rows(rng: np.random.Generator, n: int = 3000, max_decel_mps2: float = 2.5) -> pd.DataFrame:
+    """1-s braking intervals at 30-120 km/h, 0.2 m/s^2 up to ``max_decel_mps2``, a demand torque
+    proportional to the deceleration (N m at the motor) and the logged torque its regenerated
+    share, with 2 % noise."""
+    b = rng.uniform(0.2, max_decel_mps2, n)
+    v = rng.uniform(30.0, 120.0, n)
+    demand = -80.0 * b
+    logged = demand * _true_share(b) * (1.0 + rng.normal(0.0, 0.02, n))
+    return pd.DataFrame({"decel_mps2": b, "speed_kmh": v, "logged_torque_nm": logged,
+                         "demand_torque_nm": demand, "motor_speed_radps": v * 8.0, "dt_s": 1.0}
+                        )[list(BLEND_COLUMNS)]
+
+
+@pytest.mark.parametrize("decel_mps2", [3.25, 3.75, 4.5])
+def test_harder_braking_than_observed_keeps_the_observed_regenerated_force(decel_mps2):
+    """Above the drives' hardest braking the estimate keeps the regenerated force of the hardest
+    cell (the project's default): the controller's share is recovered within 0.06 at 3.25-4.5
+    m/s^2. Keeping the share instead (the former fill) claims a regeneration capacity the drives
+    never showed: off by more than 0.25."""
+    rows = _braking_rows(np.random.default_rng(3))
+    blend = estimate_blend([rows], OPTIONS)
+    held = estimate_blend([rows], {**OPTIONS, "above_observed_decel": "constant_share"})
+    v = np.array([70.0])
+    truth = float(_true_share(decel_mps2))
+    estimate = float(blend.share_at(np.array([decel_mps2]), v)[0])
+    assert abs(estimate - truth) < 0.06
+    assert float(held.share_at(np.array([decel_mps2]), v)[0]) - truth > 0.25
+    table = blend.to_frame()
+    assert not table.loc[table["decel_mps2"] > 2.5, "n_intervals"].any()  # filled, and said so
+
+
+def test_within_the_observed_braking_both_fills_agree():
+    """Where the drives braked, the cells are estimated from them whatever the fill: the share
+    at 1.25 and 2.25 m/s^2 is the controller's within 0.03."""
+    rows = _braking_rows(np.random.default_rng(4))
+    for how in ("constant_force", "constant_share"):
+        blend = estimate_blend([rows], {**OPTIONS, "above_observed_decel": how})
+        got = blend.share_at(np.array([1.25, 2.25]), np.array([70.0, 70.0]))
+        assert np.allclose(got, _true_share([1.25, 2.25]), atol=0.03)
+
+
+def test_an_unknown_fill_names_the_parameter():
+    rows = _braking_rows(np.random.default_rng(5))
+    with pytest.raises(BlendError, match="above_observed_decel"):
+        estimate_blend([rows], {**OPTIONS, "above_observed_decel": "linear"})
