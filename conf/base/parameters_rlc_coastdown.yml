@@ -15,6 +15,8 @@ rlc_coastdown:
       max_lateral_acceleration_mps2: 0.3  # drives that log no steering angle: |v^2 x curvature of the
                                     # GNSS track| limit, m/s^2 (~1 deg of steering wheel at
                                     # 100 km/h; cornering drag ~2 N on 2.5 t); null = not filtered
+      lateral_acceleration_drives: without_steering  # the coasts' 1 deg steering limit is strict
+                                    # already (~0.3 m/s^2 at 100 km/h) | all
       curvature_window_m: 100.0     # road length of the track curvature (three points), m
       max_excursion_s: 1.0          # s; a shorter excursion beyond the limit does not split a run
       exclude_brake: true           # drop samples with the brake pedal pressed

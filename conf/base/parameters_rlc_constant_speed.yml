@@ -11,10 +11,13 @@ rlc_constant_speed:
       speed_band_kmh: 1.0           # Table 4.4 ID 1: max - min of the speed within a segment, km/h
       min_mean_speed_kmh: 2.0       # Table 4.4 ID 2, km/h
       max_steering_angle_deg: 10.0  # Table 4.4 ID 3, deg (zero-offset corrected angle)
-      max_lateral_acceleration_mps2: null  # drives that log no steering angle: |v^2 x curvature of the
-                                    # GNSS track| limit, m/s^2; null = not filtered (rlc_coastdown: 0.3;
-                                    # at 0.3 m/s^2 two no-steering campaigns moved 18.5 -> 20.2 and
-                                    # 14.7 -> 12.9 N: the steady runs' curves matter less than the data they cost)
+      max_lateral_acceleration_mps2: 0.5  # |v^2 x curvature of the GNSS track| limit, m/s^2 (null = not
+                                    # filtered): cornering drag ~(m a_y)^2 / C_alpha is ~5 N on 2.4 t at
+                                    # 0.5 m/s^2, ~20 N at 1 m/s^2. The steering limit above does not grow
+                                    # stricter with speed: 10 deg of steering wheel is ~5 m/s^2 at 130 km/h
+      lateral_acceleration_drives: all  # where the track limit applies: all (every drive with positions;
+                                    # the steering limit still applies too) | without_steering (only
+                                    # drives that log no angle, as rlc_coastdown does)
       curvature_window_m: 100.0     # road length of the track curvature (three points), m
       max_excursion_s: 1.0          # s; a shorter excursion beyond the limit does not split a run
       min_duration_s: 8.0           # Table 4.4 ID 4: seed 80 samples at 10 Hz

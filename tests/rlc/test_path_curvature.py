@@ -1,4 +1,5 @@
-"""Curves on drives without a steering angle: the GNSS track's lateral acceleration."""
+"""Curves the steering-angle limit does not see (drives without an angle, and motorway curves
+within the angle): the GNSS track's lateral acceleration."""
 
 from __future__ import annotations
 
@@ -6,6 +7,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from onroad import project_config
+from onroad.rlc.data import RoadLoadParameterError
 from onroad.rlc.path_curvature import (
     EARTH_RADIUS_M,
     lateral_acceleration_mps2,
@@ -115,3 +118,33 @@ def test_a_track_too_noisy_for_its_curvature_is_not_used():
     assert ok[in_n].all()
     assert not ok[~in_n][arc & (np.arange(arc.size) > 0)].all()
     assert "too noisy" in note and "drive_n" in note and "on 1 drive(s)" in note
+
+
+def test_the_constant_speed_default_leaves_out_a_motorway_curve_the_steering_limit_keeps():
+    """120 km/h through a 1 km radius needs only ~2 deg of steering wheel, well inside the
+    constant-speed method's 10 deg limit, yet it is 1.1 m/s^2 of lateral acceleration (~20 N of
+    cornering drag on 2.5 t). The project's constant-speed selection applies the GNSS track's
+    limit to drives that log an angle too, and leaves the arc out; with
+    ``lateral_acceleration_drives: without_steering`` (the coastdown's scope) it is kept."""
+    params = project_config.project_parameters()["rlc_constant_speed"]["defaults"][
+        "select_constant_speed_segments"]
+    assert params["lateral_acceleration_drives"] == "all"
+    primary, arc = drive_table("drive_a", 2.0)
+    a_lat = lateral_acceleration_mps2(primary, float(params["curvature_window_m"]))
+    inner_arc = arc & (a_lat > 0.9 * (120 / 3.6) ** 2 / 1000.0)
+    assert inner_arc.sum() > 300
+    steps = {name: mask for name, mask, _ in
+             base_masks(primary, params, "select_constant_speed_segments")}
+    assert steps["steering_within_limit"][inner_arc].all()  # 2 deg < 10 deg
+    ok, note = lateral_mask(primary, params, 10.0)
+    assert not ok[inner_arc].any()
+    assert ok[~arc].mean() > 0.95
+    assert "every drive with positions" in note and "on 1 drive(s)" in note
+    assert lateral_mask(primary, {**params, "lateral_acceleration_drives": "without_steering"},
+                        10.0) is None
+
+
+def test_an_unknown_lateral_scope_names_the_key():
+    primary, _ = drive_table("drive_a", 0.0)
+    with pytest.raises(RoadLoadParameterError, match="lateral_acceleration_drives"):
+        lateral_mask(primary, {**PARAMS, "lateral_acceleration_drives": "curves"}, 10.0)

@@ -14,6 +14,7 @@ class SelectSegments(StageParams):
 
     max_steering_angle_deg: float | None = None
     max_lateral_acceleration_mps2: float | None = None
+    lateral_acceleration_drives: str | None = None
     curvature_window_m: float | None = None
     max_excursion_s: float | None = None
     exclude_brake: bool | None = None

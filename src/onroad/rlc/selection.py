@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from onroad.rlc.data import CaseNotFoundError, check_survivors, require
+from onroad.rlc.data import CaseNotFoundError, RoadLoadParameterError, check_survivors, require
 from onroad.rlc.path_curvature import lateral_acceleration_mps2
 from onroad.rlc.warm_up import warm_up_mask
 from onroad.schema import SAMPLE_RATE_HZ
@@ -123,10 +123,16 @@ def _bridged(ok: np.ndarray, primary: pd.DataFrame, params: Mapping[str, Any],
     return bridge_short_gaps(ok, primary["drive"].to_numpy(), int(round(bridge_s * rate_hz))), bridge_s
 
 
+LATERAL_SCOPES = ("without_steering", "all")
+"""``lateral_acceleration_drives``: the drives the GNSS-track lateral-acceleration limit applies to."""
+
+
 def lateral_mask(primary: pd.DataFrame, params: Mapping[str, Any],
                  rate_hz: float) -> tuple[np.ndarray, str] | None:
-    """On the drives that log no steering angle: |lateral acceleration| of the GNSS track
-    within ``max_lateral_acceleration_mps2`` (m/s^2; the path's curvature over
+    """On the drives that log no steering angle (``lateral_acceleration_drives:
+    without_steering``, default) or on every drive (``all``: a steering-angle limit is the same
+    angle at any speed, the lateral acceleration it allows grows with v^2): |lateral
+    acceleration| of the GNSS track within ``max_lateral_acceleration_mps2`` (m/s^2; the path's curvature over
     ``curvature_window_m`` of road times v^2, :mod:`onroad.rlc.path_curvature`), excursions
     of up to ``max_excursion_s`` bridged as for the steering angle. None (no step) when the
     limit is null or every drive logs the angle; drives with neither an angle nor positions,
@@ -135,7 +141,13 @@ def lateral_mask(primary: pd.DataFrame, params: Mapping[str, Any],
     limit = params.get("max_lateral_acceleration_mps2")
     if limit is None:
         return None
-    without = ~_steering_logged(primary)
+    scope = str(params.get("lateral_acceleration_drives", "without_steering"))
+    if scope not in LATERAL_SCOPES:
+        raise RoadLoadParameterError(
+            f"lateral_acceleration_drives must be one of {LATERAL_SCOPES}, got {scope!r} "
+            "(the segment selection's block in conf/base/parameters_rlc_*.yml)")
+    steered = _steering_logged(primary)
+    without = ~steered if scope == "without_steering" else np.ones(len(primary), dtype=bool)
     if not without.any():
         return None
     limit, window = float(limit), float(params.get("curvature_window_m", 100.0))
@@ -151,9 +163,10 @@ def lateral_mask(primary: pd.DataFrame, params: Mapping[str, Any],
     ok, _ = _bridged(ok, primary, params, rate_hz)
     names = sorted({str(d) for d in primary.loc[applied, "drive"].unique()})
     rough = sorted({str(d) for d in primary.loc[without & tracked & noisy, "drive"].unique()})
-    note = (f"no steering angle: |lateral acceleration| <= {limit:g} m/s^2 (GNSS track "
+    note = (("no steering angle" if scope == "without_steering" else "every drive with positions")
+            + f": |lateral acceleration| <= {limit:g} m/s^2 (GNSS track "
             f"curvature over {window:g} m x v^2) on {len(names)} drive(s)"
-            + unlogged_note(primary, ~(without & ~tracked), "steering angle nor position")
+            + unlogged_note(primary, steered | tracked, "steering angle nor position")
             + (f"; track too noisy for its curvature on {', '.join(rough)} (median above "
                f"{0.5 * limit:g} m/s^2): not filtered there" if rough else ""))
     return ok, note
