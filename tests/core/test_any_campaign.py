@@ -119,8 +119,8 @@ def test_no_steering_signal_skips_the_steering_filter_and_filters_curves_by_the_
     """Without a steering signal the steering filter is skipped (the funnel says so). The
     coastdown selection filters curves by the GNSS track's lateral acceleration instead; on
     this small campaign (scale 0.15) that leaves too few bins for a level fit, and those cases
-    say why instead of fitting curve drag; the constant-speed chain (lateral limit off) still
-    estimates a level."""
+    say why instead of fitting curve drag; the constant-speed chain (its 0.5 m/s^2 track limit
+    on every drive with positions) still estimates a level."""
     from onroad.rlc.path_curvature import lateral_acceleration_mps2
     from onroad.rlc.selection import base_masks
 
@@ -131,7 +131,8 @@ def test_no_steering_signal_skips_the_steering_filter_and_filters_curves_by_the_
     funnel = run.csv(f"08_reporting/road_load/constant_speed_{est[0].split('.')[1]}_funnel.csv")
     note = funnel.set_index("step").loc["steering_within_limit", "note"]
     assert "not logged" in note and "skipped" in note
-    assert "lateral_acceleration_within_limit" not in set(funnel["step"])
+    lateral = funnel.set_index("step").loc["lateral_acceleration_within_limit", "note"]
+    assert "every drive with positions" in lateral and "0.5 m/s^2" in lateral
     # the coastdown selection on the run's own primary table
     primary = pd.read_parquet(newest(run.data, "03_primary/drives_primary.parquet"))
     primary = primary.sort_values(["drive", "time_s"], kind="stable").reset_index(drop=True)
