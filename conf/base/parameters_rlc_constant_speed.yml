@@ -33,6 +33,13 @@ rlc_constant_speed:
       enabled: true
       fallback: true                # no pitch -> GNSS-altitude grade -> uncorrected (noted)
       pitch_bias: estimate_offset   # estimate_offset | estimate_offset_and_gain | none
+      pitch_bias_fit: altitude_profile  # against what: altitude_profile (the altitude the pitch implies over
+                                    # the driven distance, fitted to the GNSS altitude) | grade_window (the
+                                    # pitch against the altitude slope over altitude_window_m: off where the
+                                    # grade changes within the window or a segment is shorter than it)
+      pitch_bias_min_road_m: 200.0  # altitude_profile: fewest metres of road behind a drive's bias (0.3 m of
+                                    # GNSS altitude noise over 200 m is ~0.03 deg, ~13 N on 2.5 t); less: the
+                                    # drive's grade comes from GNSS altitude instead of the pitch, noted
       altitude_window_m: 200.0
       without_grade_source: exclude # a drive with no IMU pitch, no GNSS altitude and not declared road_grade: flat in drives.yml: exclude its segments | keep (= seed, uncorrected)
     trim_segments:

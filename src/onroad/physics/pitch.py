@@ -28,6 +28,7 @@ import numpy as np
 import pandas as pd
 from scipy.signal import savgol_filter
 
+from onroad.physics.pitch_offset import fit_pitch_offset_to_altitude
 from onroad.physics.units import G_MPS2, KMH_PER_MPS
 
 
@@ -175,6 +176,10 @@ def correct_speed_kmh(
 
 # ------------------------------------------------ per drive: which grade, with fallbacks
 GRADE_SOURCES = ("imu_pitch", "gnss_altitude", "flat", "none")
+PITCH_BIAS_FITS = ("altitude_profile", "grade_window")
+"""``pitch_bias_fit``: the integrated pitch against the GNSS altitude
+(:mod:`onroad.physics.pitch_offset`), or the pitch against the altitude slope over
+``altitude_window_m`` (:func:`fit_pitch_offset`, the former method)."""
 
 
 def _finite_share(x: np.ndarray) -> float:
@@ -196,15 +201,30 @@ def drive_grades(samples: pd.DataFrame, params: Mapping[str, Any], stage: str,
     The offset is fitted over the drive's selected segments, not the whole drive: during a
     coastdown the pitch also holds the body pitch of the (nearly constant) deceleration, and an
     offset fitted there removes it with the mounting bias (on the sample: 0.9 N RMSE instead of
-    9.8 N with a whole-drive offset). A drive counts as having a signal when at least ``min_share`` of its
-    samples are finite. Grades are computed segment by segment (segments are contiguous in time).
+    9.8 N with a whole-drive offset). ``pitch_bias_fit`` says against what: ``altitude_profile``
+    (default) fits the altitude profile the pitch implies to the GNSS altitude
+    (:func:`~onroad.physics.pitch_offset.fit_pitch_offset_to_altitude`; segments covering less
+    than ``pitch_bias_min_road_m`` of road give no bias, and the drive's grade is then the
+    GNSS-altitude grade, noted); ``grade_window`` the pitch against the altitude slope over
+    ``altitude_window_m`` (the former method). A drive counts as having a signal when at least
+    ``min_share`` of its samples are finite. Grades are computed segment by segment (segments
+    are contiguous in time).
     """
     bias_mode = str(params.get("pitch_bias", "estimate_offset"))
     if bias_mode not in ("estimate_offset", "estimate_offset_and_gain", "none"):
         raise PitchCorrectionError(
             f"{stage}.pitch_bias must be estimate_offset, estimate_offset_and_gain or none; "
             f"got {bias_mode!r}")
+    fit_how = str(params.get("pitch_bias_fit", "altitude_profile"))
+    if fit_how not in PITCH_BIAS_FITS:
+        raise PitchCorrectionError(
+            f"{stage}.pitch_bias_fit must be one of {PITCH_BIAS_FITS}, got {fit_how!r} (the "
+            "stage's block in conf/base/parameters_rlc_*.yml)")
     window_m = float(params.get("altitude_window_m", 200.0))
+    min_road_m = float(params.get("pitch_bias_min_road_m", 200.0))
+    if min_road_m <= 0:
+        raise PitchCorrectionError(
+            f"{stage}.pitch_bias_min_road_m must be a positive road length in m, got {min_road_m}")
 
     grade = np.zeros(len(samples))
     sources: dict[str, str] = {}
@@ -226,10 +246,22 @@ def drive_grades(samples: pd.DataFrame, params: Mapping[str, Any], stage: str,
             for s in np.unique(sub_seg):
                 j = np.flatnonzero(sub_seg == s)
                 alt_grade[j] = grade_from_altitude_rad(t[idx][j], speed[idx][j], alt[idx][j], window_m)
+        offset = None
+        with_gain = bias_mode == "estimate_offset_and_gain"
+        if has_pitch and has_alt and bias_mode != "none" and fit_how == "altitude_profile":
+            offset = fit_pitch_offset_to_altitude(t[idx], speed[idx], pitch[idx], alt[idx],
+                                                  acc[idx], seg[idx], with_gain, min_road_m)
+            if offset is None:
+                has_pitch = False
+                notes.append(f"drive {drive}: its segments cover less than {min_road_m:g} m of "
+                             "road (pitch_bias_min_road_m), too little to estimate the IMU "
+                             f"pitch bias: grade taken from GNSS altitude (window {window_m:g} m) "
+                             "instead of the pitch")
         if has_pitch:
             b = k = 0.0
-            with_gain = bias_mode == "estimate_offset_and_gain"
-            if has_alt and bias_mode != "none":
+            if offset is not None:
+                b, k = offset.bias_deg, offset.gain_deg_per_mps2
+            elif has_alt and bias_mode != "none":
                 b, k = fit_pitch_offset(pitch[idx], alt_grade,
                                         np.nan_to_num(acc[idx]) if with_gain else np.zeros(idx.size))
             g = grade_from_pitch_rad(pitch[idx], b, k, np.nan_to_num(acc[idx]))
@@ -237,13 +269,16 @@ def drive_grades(samples: pd.DataFrame, params: Mapping[str, Any], stage: str,
             grade[idx] = np.where(np.isfinite(g), g, fill)
             sources[str(drive)] = "imu_pitch"
             if has_alt and bias_mode != "none":
+                against = ("the GNSS altitude profile" if offset is not None
+                           else "the GNSS-altitude grade")
                 notes.append(f"drive {drive}: IMU pitch bias {b:+.3f} deg, body-pitch gain "
-                             f"{k:+.3f} deg/(m/s^2) estimated against the GNSS-altitude grade")
+                             f"{k:+.3f} deg/(m/s^2) estimated against {against}")
         elif has_alt:
             grade[idx] = np.nan_to_num(alt_grade)
             sources[str(drive)] = "gnss_altitude"
-            notes.append(f"drive {drive}: no IMU pitch; grade taken from GNSS altitude "
-                         f"(window {window_m:g} m)")
+            if _finite_share(pitch[idx]) < min_share:  # (else: the bias fit fell back, noted)
+                notes.append(f"drive {drive}: no IMU pitch; grade taken from GNSS altitude "
+                             f"(window {window_m:g} m)")
         elif str(drive) in flat:
             sources[str(drive)] = "flat"
             notes.append(f"drive {drive}: declared flat in drives.yml (road_grade: flat), no "

@@ -135,7 +135,7 @@ def lateral_mask(primary: pd.DataFrame, params: Mapping[str, Any],
     acceleration| of the GNSS track within ``max_lateral_acceleration_mps2`` (m/s^2; the path's curvature over
     ``curvature_window_m`` of road times v^2, :mod:`onroad.rlc.path_curvature`), excursions
     of up to ``max_excursion_s`` bridged as for the steering angle. None (no step) when the
-    limit is null or every drive logs the angle; drives with neither an angle nor positions,
+    limit is null, or with ``without_steering`` when every drive logs the angle; drives with neither an angle nor positions,
     and drives whose track is too noisy for a curvature (its median sample above half the
     limit: metre-scale GNSS scatter, not curves), are not filtered, and the note says so."""
     limit = params.get("max_lateral_acceleration_mps2")

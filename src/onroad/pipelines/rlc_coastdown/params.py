@@ -27,6 +27,8 @@ class ChooseSpeedSignal(StageParams):
     speed_signal: str | None = None
     fallback: bool | None = None
     pitch_bias: str | None = None
+    pitch_bias_fit: str | None = None
+    pitch_bias_min_road_m: float | None = None
     altitude_window_m: float | None = None
 
 

@@ -24,6 +24,8 @@ class CorrectPitch(StageParams):
     enabled: bool | None = None
     fallback: bool | None = None
     pitch_bias: str | None = None
+    pitch_bias_fit: str | None = None
+    pitch_bias_min_road_m: float | None = None
     altitude_window_m: float | None = None
     without_grade_source: str | None = None
 
