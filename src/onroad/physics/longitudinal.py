@@ -10,6 +10,17 @@ from __future__ import annotations
 import numpy as np
 
 from onroad.physics.road_load import RoadLoad, climbing_force_n
+from onroad.physics.units import KMH_PER_MPS
+
+
+def driven_distance_m(time_s: np.ndarray, speed_kmh: np.ndarray) -> np.ndarray:
+    """Cumulative driven distance in m (trapezoidal integration of the speed), starting at 0."""
+    t = np.asarray(time_s, dtype=float)
+    v = np.nan_to_num(np.asarray(speed_kmh, dtype=float), nan=0.0).clip(min=0.0) / KMH_PER_MPS
+    if t.size == 0:
+        return np.zeros(0)
+    step = np.diff(t) * 0.5 * (v[1:] + v[:-1])
+    return np.concatenate(([0.0], np.cumsum(step)))
 
 
 def traction_force_n(

@@ -28,6 +28,7 @@ import numpy as np
 import pandas as pd
 from scipy.signal import savgol_filter
 
+from onroad.physics.longitudinal import driven_distance_m
 from onroad.physics.pitch_offset import fit_pitch_offset_to_altitude
 from onroad.physics.units import G_MPS2, KMH_PER_MPS
 
@@ -37,16 +38,6 @@ log = logging.getLogger(__name__)
 
 class PitchCorrectionError(ValueError):
     """A pitch-correction parameter is invalid (names the stage and the parameter)."""
-
-
-def driven_distance_m(time_s: np.ndarray, speed_kmh: np.ndarray) -> np.ndarray:
-    """Cumulative driven distance in m (trapezoidal integration of the speed), starting at 0."""
-    t = np.asarray(time_s, dtype=float)
-    v = np.nan_to_num(np.asarray(speed_kmh, dtype=float), nan=0.0).clip(min=0.0) / KMH_PER_MPS
-    if t.size == 0:
-        return np.zeros(0)
-    step = np.diff(t) * 0.5 * (v[1:] + v[:-1])
-    return np.concatenate(([0.0], np.cumsum(step)))
 
 
 def grade_from_altitude_rad(
@@ -247,17 +238,18 @@ def drive_grades(samples: pd.DataFrame, params: Mapping[str, Any], stage: str,
                 j = np.flatnonzero(sub_seg == s)
                 alt_grade[j] = grade_from_altitude_rad(t[idx][j], speed[idx][j], alt[idx][j], window_m)
         offset = None
+        use_pitch = has_pitch
         with_gain = bias_mode == "estimate_offset_and_gain"
         if has_pitch and has_alt and bias_mode != "none" and fit_how == "altitude_profile":
             offset = fit_pitch_offset_to_altitude(t[idx], speed[idx], pitch[idx], alt[idx],
                                                   acc[idx], seg[idx], with_gain, min_road_m)
             if offset is None:
-                has_pitch = False
+                use_pitch = False
                 notes.append(f"drive {drive}: its segments cover less than {min_road_m:g} m of "
                              "road (pitch_bias_min_road_m), too little to estimate the IMU "
                              f"pitch bias: grade taken from GNSS altitude (window {window_m:g} m) "
                              "instead of the pitch")
-        if has_pitch:
+        if use_pitch:
             b = k = 0.0
             if offset is not None:
                 b, k = offset.bias_deg, offset.gain_deg_per_mps2
@@ -276,7 +268,7 @@ def drive_grades(samples: pd.DataFrame, params: Mapping[str, Any], stage: str,
         elif has_alt:
             grade[idx] = np.nan_to_num(alt_grade)
             sources[str(drive)] = "gnss_altitude"
-            if _finite_share(pitch[idx]) < min_share:  # (else: the bias fit fell back, noted)
+            if not has_pitch:  # (with a pitch, the bias fit fell back: noted above)
                 notes.append(f"drive {drive}: no IMU pitch; grade taken from GNSS altitude "
                              f"(window {window_m:g} m)")
         elif str(drive) in flat:

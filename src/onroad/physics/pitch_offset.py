@@ -26,8 +26,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.integrate import cumulative_trapezoid
 
-from onroad.physics.units import KMH_PER_MPS
+from onroad.physics.longitudinal import driven_distance_m
 
 
 @dataclass(frozen=True)
@@ -51,12 +52,6 @@ def _filled(x: np.ndarray) -> np.ndarray | None:
         return x
     i = np.arange(x.size)
     return np.interp(i, i[ok], x[ok])
-
-
-def _cumulative(x: np.ndarray, y: np.ndarray) -> np.ndarray:
-    """Trapezoidal integral of ``y`` over ``x`` (the driven distance in m, or the time in s),
-    0 at the first sample."""
-    return np.concatenate(([0.0], np.cumsum(np.diff(x) * 0.5 * (y[1:] + y[:-1]))))
 
 
 def fit_pitch_offset_to_altitude(
@@ -90,9 +85,9 @@ def fit_pitch_offset_to_altitude(
         ok = np.isfinite(h[j])
         if pj is None or ok.sum() < 3:
             continue
-        d = _cumulative(t[j], np.nan_to_num(v[j], nan=0.0).clip(min=0.0) / KMH_PER_MPS)  # m
-        y = (_cumulative(d, np.tan(np.radians(pj))) - h[j])[ok]
-        x = np.column_stack((d, _cumulative(d, a[j])))[ok]
+        d = driven_distance_m(t[j], v[j])
+        y = (cumulative_trapezoid(np.tan(np.radians(pj)), d, initial=0.0) - h[j])[ok]
+        x = np.column_stack((d, cumulative_trapezoid(a[j], d, initial=0.0)))[ok]
         ys.append(y - y.mean())
         xs.append(x - x.mean(axis=0))
         road += float(d[-1])
