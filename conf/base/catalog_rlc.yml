@@ -40,6 +40,10 @@
   type: MemoryDataset
   copy_mode: assign
   metadata: {kedro-viz: {layer: feature}}
+"rlc_coastdown.{case}.coast_screened":   # without the drives of unknown grade that depart from the graded ones
+  type: MemoryDataset
+  copy_mode: assign
+  metadata: {kedro-viz: {layer: feature}}
 "rlc_coastdown.{case}.merged_bins":   # compound cases: the levels' bins merged by speed band
   type: MemoryDataset
   copy_mode: assign

@@ -66,6 +66,18 @@ rlc_coastdown:
                                     # cover the same speeds in the same wind; docs/road_load.md)
       source: drives_yml            # drives_yml (station wind on the run's GNSS heading) | none
       fit: {speed_range_kmh: [15.0, 160.0], nonnegative: true, min_points: 5}  # the plain fit giving f2
+    screen_ungraded_drives:         # drives without any grade source (no IMU pitch, no GNSS altitude) in a
+                                    # case that has graded drives: over the speeds both cover, compared
+                                    # with the graded drives' road load (each drive's direction offset
+                                    # removed); a test track follows it, a public road of unknown grade
+                                    # does not (docs/road_load.md, step 10)
+      enabled: true                 # false = keep every ungraded drive uncorrected (the former behaviour)
+      max_grade_equivalent_pct: 0.2 # leave a drive out when its RMS deviation over the common speed bins
+                                    # exceeds the climbing force m g of this grade, % (0.2 % = 49 N on
+                                    # 2.5 t; test-track coasts deviate 0.03-0.1 %, public roads 0.4-1 %)
+      min_common_bins: 3            # fewer speed bins in common with the graded drives: not checked, kept (noted)
+      min_contributions_per_direction: 3  # a drive's direction offset needs this many contributions each way
+      min_heading_share: 0.5        # as balance_directions: headings, else the legs between standstills
     balance_directions:             # out-and-back runs: remove each drive's direction-antisymmetric
                                     # force s*(a + b v) fitted jointly with the road load
       terms: offset_and_speed       # none (= seed: plain per-bin mean) | offset (a: grade, N) |

@@ -20,10 +20,16 @@ The chain, one stage per KDD step (Figure 3.3, Table 3.4):
 7. ``compute_force`` (transformation): ``F = (m + m_rot) * deceleration`` per contribution (m:
    the mean of the weighings before/after the test when vehicle.yml has them, else the test
    mass);
-8. ``balance_directions`` (transformation): remove each drive's direction-antisymmetric force
-   (grade the correction missed, along-road wind) estimated jointly with the road load, so a
-   bin that lost one direction's runs is not biased by the other's (:mod:`.balance`);
-9. ``fit_road_load`` (mining): per bin the mean force over segments, quadratic fit.
+8. ``normalise_conditions`` and ``remove_along_road_wind`` (transformation): each segment's
+   force to the case's mean ambient conditions, each run's along-road wind drag removed
+   (:mod:`.balance`, :mod:`.wind`);
+9. ``screen_ungraded_drives`` (transformation): drives without any grade source are checked
+   against the graded drives of the case and left out when their force departs by more than a
+   grade's climbing force (:mod:`.screen`);
+10. ``balance_directions`` (transformation): remove each drive's direction-antisymmetric force
+    (grade the correction missed, along-road wind) estimated jointly with the road load, so a
+    bin that lost one direction's runs is not biased by the other's (:mod:`.balance`);
+11. ``fit_road_load`` (mining): per bin the mean force over segments, quadratic fit.
 
 Every stage is ``func(data, params, *extras) -> data`` and pure (see :mod:`onroad.stages`).
 """
@@ -63,6 +69,7 @@ from onroad.rlc import (
     trim_stage,
 )
 from onroad.pipelines.rlc_coastdown.balance import balance_directions, leg_ids, normalise_conditions
+from onroad.pipelines.rlc_coastdown.screen import screen_ungraded_drives
 from onroad.pipelines.rlc_coastdown.wind import remove_along_road_wind
 from onroad.pipelines.rlc_coastdown.compound import merge_level_cases  # noqa: F401 (API)
 from onroad.pipelines.rlc_coastdown.transform import TRANSFORMS, coastdown_time_contributions
@@ -358,6 +365,8 @@ CHAIN = Chain(
         Stage("normalise_conditions", normalise_conditions, "coast_normalised", "transformation"),
         Stage("remove_along_road_wind", remove_along_road_wind, "coast_dewinded",
               "transformation", extras=("drives_meta",)),
+        Stage("screen_ungraded_drives", screen_ungraded_drives, "coast_screened",
+              "transformation", extras=("vehicle",)),
         Stage("balance_directions", balance_directions, "velocity_bins", "transformation"),
         Stage("fit_road_load", fit_road_load, "road_load_fit", "mining", extras=("vehicle",)),
     ),

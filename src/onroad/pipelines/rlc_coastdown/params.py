@@ -112,6 +112,16 @@ class MergeCases(StageParams):
     drive_mode: str | None = None
 
 
+class ScreenUngradedDrives(StageParams):
+    """``screen_ungraded_drives``: drives without a grade source against the graded drives."""
+
+    enabled: bool | None = None
+    max_grade_equivalent_pct: float | None = None
+    min_common_bins: int | None = None
+    min_contributions_per_direction: int | None = None
+    min_heading_share: float | None = None
+
+
 STAGE_PARAMS = {
     **SHARED_BLOCKS,
     "select_coast_segments": SelectCoastSegments,
@@ -121,6 +131,7 @@ STAGE_PARAMS = {
     "compute_force": ComputeForce,
     "normalise_conditions": NormaliseConditions,
     "remove_along_road_wind": RemoveAlongRoadWind,
+    "screen_ungraded_drives": ScreenUngradedDrives,
     "balance_directions": BalanceDirections,
     "coastdown_precision": CoastdownPrecision,
     "merge_cases": MergeCases,

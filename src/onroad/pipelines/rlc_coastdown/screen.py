@@ -1,0 +1,186 @@
+"""Coasts on roads of unknown grade, checked against the graded ones (stage ``screen_ungraded_drives``).
+
+A drive without any grade source (no IMU pitch, no GNSS altitude, not corrected by
+``choose_speed_signal``) carries the climbing force ``m g sin(alpha)`` of its road in every
+contribution: on a test track nothing, on a public road with 0.5-1 % grade 120-250 N on a 2.5 t
+car. The direction balance removes only what changes sign with the direction (one mean grade
+per direction of an out-and-back stretch), not a grade that varies along the road. Such a drive
+cannot be corrected, but where the case also has drives *with* a grade source it can be
+checked: over the speeds both cover, its force should follow the graded drives' road load.
+
+The stage fits, on the graded drives' contributions,
+``F_c = f0 + f1 v_c + f2 v_c^2 + s_c a_d`` (``s_c = ±1`` the direction, ``a_d`` one offset per
+graded drive with both directions, as in :mod:`.balance`; a quadratic for three or more speed
+bins, lower with fewer), then per ungraded drive the residuals of its contributions within the
+graded drives' speed range, less its own direction offset, averaged per speed bin. Their RMS
+over the bins is the force the unknown grade (and anything else the drive does not share)
+puts in the fit. Above the climbing force of ``max_grade_equivalent_pct`` (``m g grade``, m the
+mass while driven) the drive's segments are left out, with a funnel row naming the drive and
+its deviation; a drive sharing fewer than ``min_common_bins`` speed bins with the graded drives
+cannot be checked and is kept (noted). A case whose drives all lack a grade source (a
+declared-flat track, a car without an IMU) is not screened: nothing to check against, and the
+``choose_speed_signal`` warning stands.
+
+On the taycan campaigns the ungraded test-track coasts deviate 7-25 N RMS (0.03-0.1 % of grade
+on 2.5 t) and are kept; a public-road drive that lost its IMU file (unseen campaign 6161,
+0.4-1.1 % grade) deviates 285 N and is left out (docs/road_load.md, step 10).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from onroad.physics.units import G_MPS2
+from onroad.pipelines.rlc_coastdown.balance import segment_directions
+from onroad.rlc import RoadLoadParameterError, check_survivors, mass_during_test_kg
+
+UNGRADED = "none"
+"""The ``grade_sources`` value of a drive without any grade source (``drive_grades``)."""
+
+
+@dataclass(frozen=True)
+class DriveDeviation:
+    """One ungraded drive against the graded drives' road load: ``rms_n`` the RMS over the
+    ``n_bins`` common speed bins (NaN when not checkable), ``mean_n`` its mean, in N."""
+
+    drive: str
+    n_bins: int
+    rms_n: float
+    mean_n: float
+
+
+def _settings(params: dict) -> tuple[bool, float, int, int, float]:
+    enabled = bool(params.get("enabled", True))
+    grade_pct = float(params.get("max_grade_equivalent_pct", 0.2))
+    min_bins = int(params.get("min_common_bins", 3))
+    min_n = int(params.get("min_contributions_per_direction", 3))
+    share = float(params.get("min_heading_share", 0.5))
+    if not grade_pct > 0 or min_bins < 1 or min_n < 1 or not 0 <= share <= 1:
+        raise RoadLoadParameterError(
+            "screen_ungraded_drives (conf/base/parameters_rlc_coastdown.yml): "
+            "max_grade_equivalent_pct must be a grade > 0 in %, min_common_bins and "
+            "min_contributions_per_direction >= 1, min_heading_share in [0, 1] (got "
+            f"{grade_pct}, {min_bins}, {min_n}, {share})")
+    return enabled, grade_pct, min_bins, min_n, share
+
+
+def _direction_columns(drive: np.ndarray, s: np.ndarray, drives, min_n: int) -> list[np.ndarray]:
+    """One ``s`` column per drive of ``drives`` with at least ``min_n`` contributions in each
+    direction (its offset ``a_d``)."""
+    cols = []
+    for d in drives:
+        m = drive == d
+        if (m & (s > 0)).sum() >= min_n and (m & (s < 0)).sum() >= min_n:
+            cols.append(np.where(m, s, 0.0))
+    return cols
+
+
+def graded_road_load(v_kmh: np.ndarray, force_n: np.ndarray, drive: np.ndarray, s: np.ndarray,
+                     bins: np.ndarray, min_n: int) -> np.ndarray | None:
+    """Polynomial coefficients (``numpy.polyval`` order, N per (km/h)^k) of the graded drives'
+    road load fitted jointly with one direction offset per drive; None with no bin."""
+    n_bins = np.unique(bins).size
+    if n_bins == 0:
+        return None
+    degree = min(2, n_bins - 1)
+    powers = [v_kmh**k for k in range(degree, -1, -1)]
+    x = np.column_stack(powers + _direction_columns(drive, s, pd.unique(drive), min_n))
+    coef = np.linalg.lstsq(x, force_n, rcond=None)[0]
+    return coef[:degree + 1]
+
+
+def drive_deviation(drive_name: str, residual_n: np.ndarray, s: np.ndarray, bins: np.ndarray,
+                    min_n: int, min_bins: int) -> DriveDeviation:
+    """RMS over speed bins of one drive's residual force (N) less its own direction offset."""
+    if residual_n.size == 0 or np.unique(bins).size < min_bins:
+        return DriveDeviation(drive_name, int(np.unique(bins).size), np.nan, np.nan)
+    cols = [np.ones_like(residual_n)]
+    if (s > 0).sum() >= min_n and (s < 0).sum() >= min_n:
+        cols.append(s)
+    coef = np.linalg.lstsq(np.column_stack(cols), residual_n, rcond=None)[0]
+    symmetric = residual_n - (s * coef[1] if len(coef) > 1 else 0.0)
+    per_bin = pd.Series(symmetric).groupby(bins).mean()
+    return DriveDeviation(drive_name, int(per_bin.size), float(np.sqrt((per_bin**2).mean())),
+                          float(per_bin.mean()))
+
+
+def ungraded_deviations(data, sources: dict[str, str], min_n: int, min_bins: int,
+                        share: float) -> list[DriveDeviation]:
+    """Every ungraded drive of ``data`` against the graded drives' road load (module docstring);
+    empty when the case has no graded or no ungraded drive."""
+    c = data.contributions
+    seg_drive = data.samples.groupby("segment")["drive"].first().astype(str)
+    drive = c["segment"].map(seg_drive).to_numpy(object)
+    ungraded = [d for d in pd.unique(drive) if sources.get(d) == UNGRADED]
+    graded = [d for d in pd.unique(drive) if d in sources and sources[d] != UNGRADED]
+    if not ungraded or not graded:
+        return []
+    dirs = segment_directions(data.samples, c, share)
+    s = c["segment"].map(dirs["direction"]).fillna(0).to_numpy(float)
+    v = c["speed_kmh"].to_numpy(float)
+    f = c["force_n"].to_numpy(float)
+    bins = c["group"].to_numpy()
+    ref = np.isin(drive, graded)
+    coef = graded_road_load(v[ref], f[ref], drive[ref], s[ref], bins[ref], min_n)
+    lo, hi = (float(v[ref].min()), float(v[ref].max())) if ref.any() else (np.inf, -np.inf)
+    out = []
+    for d in ungraded:
+        m = (drive == d) & (v >= lo) & (v <= hi)
+        resid = f[m] - np.polyval(coef, v[m]) if coef is not None else np.array([])
+        out.append(drive_deviation(str(d), resid, s[m], bins[m], min_n, min_bins))
+    return out
+
+
+def screen_ungraded_drives(data, params: dict, vehicle: dict):
+    """Stage: leave out the drives without a grade source whose force departs from the graded
+    drives' road load by more than the climbing force of ``max_grade_equivalent_pct`` (module
+    docstring). ``params``: ``enabled``, ``max_grade_equivalent_pct`` (%), ``min_common_bins``,
+    ``min_contributions_per_direction``, ``min_heading_share`` (as ``balance_directions``).
+    The deviations are in ``extra["ungraded_screen"]``, a funnel row and the notes."""
+    enabled, grade_pct, min_bins, min_n, share = _settings(params)
+    sources = dict(data.extra.get("grade_sources") or {})
+    c = data.contributions
+    if not enabled or c.empty or UNGRADED not in sources.values():
+        return data
+    devs = ungraded_deviations(data, sources, min_n, min_bins, share)
+    if not devs:
+        return data
+    limit_n = mass_during_test_kg(vehicle) * G_MPS2 * grade_pct / 100.0
+    drop = sorted(d.drive for d in devs if np.isfinite(d.rms_n) and d.rms_n > limit_n)
+    unchecked = sorted(d.drive for d in devs if not np.isfinite(d.rms_n))
+    notes = list(data.notes)
+    for d in devs:
+        if d.drive in drop:
+            notes.append(
+                f"drive {d.drive}: no grade source, and its coasts depart from the graded drives' "
+                f"road load by {d.rms_n:.0f} N RMS over {d.n_bins} speed bins (mean {d.mean_n:+.0f} N), "
+                f"more than the climbing force of a {grade_pct:g} % grade ({limit_n:.0f} N; "
+                "screen_ungraded_drives.max_grade_equivalent_pct): a road of unknown grade, left out")
+    if unchecked:
+        notes.append(f"drives {unchecked}: no grade source and fewer than {min_bins} speed bins in "
+                     "common with the graded drives (screen_ungraded_drives.min_common_bins): "
+                     "not checked, kept uncorrected")
+    seg_drive = data.samples.groupby("segment")["drive"].first().astype(str)
+    keep_c = ~c["segment"].map(seg_drive).isin(drop).to_numpy(bool)
+    out_c = c.loc[keep_c].reset_index(drop=True)
+    samples = data.samples.loc[~data.samples["drive"].astype(str).isin(drop).to_numpy(bool)]
+    summary = "; ".join(f"{d.drive}: {d.rms_n:.0f} N over {d.n_bins} bins"
+                        if np.isfinite(d.rms_n) else f"{d.drive}: {d.n_bins} bins, not checked"
+                        for d in devs)
+    row = {"step": "screen_ungraded_drives", "kdd_step": "transformation",
+           "n_segments": int(out_c["segment"].nunique()), "n_samples": int(out_c["n_samples"].sum()),
+           "duration_s": float(out_c["n_samples"].sum() / data.sample_rate_hz),
+           "note": f"drives without a grade source vs the graded drives (limit {limit_n:.0f} N = "
+                   f"{grade_pct:g} % grade): {summary}"
+                   + (f"; left out: {drop}" if drop else "")}
+    funnel = (*data.funnel, row)
+    check_survivors(data.case, "coastdown", funnel)
+    table: dict[str, Any] = {d.drive: {"n_bins": d.n_bins, "rms_n": d.rms_n, "mean_n": d.mean_n,
+                                       "left_out": d.drive in drop} for d in devs}
+    return replace(data, contributions=out_c, samples=samples, funnel=funnel,
+                   notes=tuple(dict.fromkeys(notes)),
+                   extra={**data.extra, "ungraded_screen": table})
