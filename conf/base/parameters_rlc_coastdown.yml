@@ -72,9 +72,11 @@ rlc_coastdown:
                                     # removed); a test track follows it, a public road of unknown grade
                                     # does not (docs/road_load.md, step 10)
       enabled: true                 # false = keep every ungraded drive uncorrected (the former behaviour)
-      max_grade_equivalent_pct: 0.2 # leave a drive out when its RMS deviation over the common speed bins
-                                    # exceeds the climbing force m g of this grade, % (0.2 % = 49 N on
-                                    # 2.5 t; test-track coasts deviate 0.03-0.1 %, public roads 0.4-1 %)
+      max_grade_variation_pct: 0.2  # leave a drive out when the scatter (std) of its deviation over the common
+                                    # speed bins exceeds the climbing force m g of this grade, % (0.2 % = 49 N
+                                    # on 2.5 t; test tracks scatter <= 0.1 %, a public road 0.4-1 %)
+      max_grade_offset_pct: 0.5     # ... or the mean of its deviation that of this grade, % (a mean grade the
+                                    # directions do not balance; the graded drives' own bias is in it too)
       min_common_bins: 3            # fewer speed bins in common with the graded drives: not checked, kept (noted)
       min_contributions_per_direction: 3  # a drive's direction offset needs this many contributions each way
       min_heading_share: 0.5        # as balance_directions: headings, else the legs between standstills

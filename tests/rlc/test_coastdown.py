@@ -207,7 +207,7 @@ def test_stages_do_not_mutate_their_input(synthetic_primary, coast_params, vehic
     for sig in ("can_raw", "gnss_pitch_corrected"):
         CHAIN.run_stage(2, smoothed, {**p, "choose_speed_signal": {**p["choose_speed_signal"],
                                                                     "speed_signal": sig}},
-                        {"vehicle": vehicle})
+                        {"vehicle": vehicle, "drives_meta": {}})
     pd.testing.assert_frame_equal(smoothed.samples, snap)
     pd.testing.assert_frame_equal(synthetic_primary, before)
 

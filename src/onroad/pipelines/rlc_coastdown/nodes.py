@@ -42,6 +42,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from onroad.campaign_facts import flat_drives
 from onroad.physics.pitch import correct_speed_kmh, drive_grades
 from onroad.physics.road_load import wltp_rotating_mass_kg
 from onroad.physics.units import KMH_PER_MPS
@@ -141,13 +142,16 @@ def smooth(data: RlcData, params: dict) -> RlcData:
     return smooth_stage(data, params, SMOOTHED_COLUMNS)
 
 
-def choose_speed_signal(data: RlcData, params: dict, vehicle: dict) -> RlcData:
+def choose_speed_signal(data: RlcData, params: dict, vehicle: dict,
+                        drives_meta: dict | None = None) -> RlcData:
     """The working speed ``speed_kmh``: CAN or GNSS, raw or pitch-corrected (eq. 3.2-3.5 with the
     test mass and the effective rotating mass; the integration constant is zero at each segment
     start).
 
     ``fallback: true``: a drive without GNSS speed uses CAN speed, a drive without pitch uses
-    the GNSS-altitude grade, else runs uncorrected, each with a note in the results.
+    the GNSS-altitude grade, else grade zero if drives.yml declares it ``road_grade: flat`` (a
+    test track), else runs uncorrected (``screen_ungraded_drives`` then checks it against the
+    graded drives), each with a note in the results.
     ``fallback: false``: drives without the asked signal are dropped (a funnel step), and
     :class:`SignalUnavailableError` when no drive has it.
     """
@@ -166,7 +170,8 @@ def choose_speed_signal(data: RlcData, params: dict, vehicle: dict) -> RlcData:
     grade = np.zeros(len(s))
     sources: dict[str, str] = {}
     if want_pitch:
-        grade, sources, gnotes = drive_grades(s, params, "choose_speed_signal")
+        grade, sources, gnotes = drive_grades(s, params, "choose_speed_signal",
+                                              flat=flat_drives(drives_meta))
         notes += gnotes
     drop: set[str] = set()
     if strict:
@@ -356,7 +361,7 @@ CHAIN = Chain(
         Stage("select_coast_segments", select_coast_segments, "coast_segments", "selection"),
         Stage("smooth", smooth, "coast_smoothed", "preprocessing"),
         Stage("choose_speed_signal", choose_speed_signal, "coast_speed", "preprocessing",
-              extras=("vehicle",)),
+              extras=("vehicle", "drives_meta")),
         Stage("trim_segments", trim_segments, "coast_trimmed", "preprocessing"),
         Stage("filter_by_derivative", filter_by_derivative, "coast_filtered", "preprocessing"),
         Stage("bin_by_speed", bin_by_speed, "coast_bins", "transformation"),

@@ -116,7 +116,8 @@ class ScreenUngradedDrives(StageParams):
     """``screen_ungraded_drives``: drives without a grade source against the graded drives."""
 
     enabled: bool | None = None
-    max_grade_equivalent_pct: float | None = None
+    max_grade_variation_pct: float | None = None
+    max_grade_offset_pct: float | None = None
     min_common_bins: int | None = None
     min_contributions_per_direction: int | None = None
     min_heading_share: float | None = None

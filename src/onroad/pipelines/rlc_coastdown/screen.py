@@ -12,18 +12,22 @@ The stage fits, on the graded drives' contributions,
 ``F_c = f0 + f1 v_c + f2 v_c^2 + s_c a_d`` (``s_c = ±1`` the direction, ``a_d`` one offset per
 graded drive with both directions, as in :mod:`.balance`; a quadratic for three or more speed
 bins, lower with fewer), then per ungraded drive the residuals of its contributions within the
-graded drives' speed range, less its own direction offset, averaged per speed bin. Their RMS
-over the bins is the force the unknown grade (and anything else the drive does not share)
-puts in the fit. Above the climbing force of ``max_grade_equivalent_pct`` (``m g grade``, m the
-mass while driven) the drive's segments are left out, with a funnel row naming the drive and
-its deviation; a drive sharing fewer than ``min_common_bins`` speed bins with the graded drives
-cannot be checked and is kept (noted). A case whose drives all lack a grade source (a
+graded drives' speed range, less its own direction offset, averaged per speed bin. Two
+numbers come out: their standard deviation over the bins, the *scatter*, which a grade that
+varies along the road produces and a flat track does not; and their mean, the *offset*, which
+holds a mean grade the two directions do not balance but also whatever the graded drives
+themselves carry (one public-road drive with wind and drafting is a reference 30-40 N off). A
+drive is left out when its scatter exceeds the climbing force of ``max_grade_variation_pct`` or
+its offset that of ``max_grade_offset_pct`` (``m g grade``, m the mass while driven), with a
+funnel row naming the drive and both numbers; a drive sharing fewer than ``min_common_bins``
+speed bins with the graded drives cannot be checked and is kept (noted). A case whose drives all lack a grade source (a
 declared-flat track, a car without an IMU) is not screened: nothing to check against, and the
 ``choose_speed_signal`` warning stands.
 
-On the taycan campaigns the ungraded test-track coasts deviate 7-25 N RMS (0.03-0.1 % of grade
-on 2.5 t) and are kept; a public-road drive that lost its IMU file (unseen campaign 6161,
-0.4-1.1 % grade) deviates 285 N and is left out (docs/road_load.md, step 10).
+On the taycan campaigns the ungraded test-track coasts scatter 6-24 N (up to 0.1 % of grade on
+2.5 t) with offsets of 3-15 N, and one referenced to a single windy autobahn drive 29 N with a
+37 N offset: all kept. A public-road drive that lost its IMU file (unseen campaign 6161,
+0.4-1.1 % grade) scatters 243 N and is left out (docs/road_load.md, step 10).
 """
 
 from __future__ import annotations
@@ -44,28 +48,48 @@ UNGRADED = "none"
 
 @dataclass(frozen=True)
 class DriveDeviation:
-    """One ungraded drive against the graded drives' road load: ``rms_n`` the RMS over the
-    ``n_bins`` common speed bins (NaN when not checkable), ``mean_n`` its mean, in N."""
+    """One ungraded drive against the graded drives' road load over ``n_bins`` common speed
+    bins: ``scatter_n`` the standard deviation of its per-bin deviation, ``offset_n`` their
+    mean, in N (NaN when not checkable)."""
 
     drive: str
     n_bins: int
-    rms_n: float
-    mean_n: float
+    scatter_n: float
+    offset_n: float
+
+    @property
+    def checked(self) -> bool:
+        return bool(np.isfinite(self.scatter_n))
 
 
-def _settings(params: dict) -> tuple[bool, float, int, int, float]:
-    enabled = bool(params.get("enabled", True))
-    grade_pct = float(params.get("max_grade_equivalent_pct", 0.2))
-    min_bins = int(params.get("min_common_bins", 3))
-    min_n = int(params.get("min_contributions_per_direction", 3))
-    share = float(params.get("min_heading_share", 0.5))
-    if not grade_pct > 0 or min_bins < 1 or min_n < 1 or not 0 <= share <= 1:
+@dataclass(frozen=True)
+class ScreenSettings:
+    """``screen_ungraded_drives`` block: grades in %, counts, share 0..1."""
+
+    enabled: bool
+    variation_pct: float
+    offset_pct: float
+    min_bins: int
+    min_n: int
+    share: float
+
+
+def _settings(params: dict) -> ScreenSettings:
+    st = ScreenSettings(bool(params.get("enabled", True)),
+                        float(params.get("max_grade_variation_pct", 0.2)),
+                        float(params.get("max_grade_offset_pct", 0.5)),
+                        int(params.get("min_common_bins", 3)),
+                        int(params.get("min_contributions_per_direction", 3)),
+                        float(params.get("min_heading_share", 0.5)))
+    if (not st.variation_pct > 0 or not st.offset_pct > 0 or st.min_bins < 2 or st.min_n < 1
+            or not 0 <= st.share <= 1):
         raise RoadLoadParameterError(
             "screen_ungraded_drives (conf/base/parameters_rlc_coastdown.yml): "
-            "max_grade_equivalent_pct must be a grade > 0 in %, min_common_bins and "
-            "min_contributions_per_direction >= 1, min_heading_share in [0, 1] (got "
-            f"{grade_pct}, {min_bins}, {min_n}, {share})")
-    return enabled, grade_pct, min_bins, min_n, share
+            "max_grade_variation_pct and max_grade_offset_pct must be grades > 0 in %, "
+            "min_common_bins >= 2, min_contributions_per_direction >= 1, min_heading_share in "
+            f"[0, 1] (got {st.variation_pct}, {st.offset_pct}, {st.min_bins}, {st.min_n}, "
+            f"{st.share})")
+    return st
 
 
 def _direction_columns(drive: np.ndarray, s: np.ndarray, drives, min_n: int) -> list[np.ndarray]:
@@ -95,7 +119,8 @@ def graded_road_load(v_kmh: np.ndarray, force_n: np.ndarray, drive: np.ndarray, 
 
 def drive_deviation(drive_name: str, residual_n: np.ndarray, s: np.ndarray, bins: np.ndarray,
                     min_n: int, min_bins: int) -> DriveDeviation:
-    """RMS over speed bins of one drive's residual force (N) less its own direction offset."""
+    """Scatter (standard deviation) and mean over speed bins of one drive's residual force (N)
+    less its own direction offset."""
     if residual_n.size == 0 or np.unique(bins).size < min_bins:
         return DriveDeviation(drive_name, int(np.unique(bins).size), np.nan, np.nan)
     cols = [np.ones_like(residual_n)]
@@ -104,7 +129,7 @@ def drive_deviation(drive_name: str, residual_n: np.ndarray, s: np.ndarray, bins
     coef = np.linalg.lstsq(np.column_stack(cols), residual_n, rcond=None)[0]
     symmetric = residual_n - (s * coef[1] if len(coef) > 1 else 0.0)
     per_bin = pd.Series(symmetric).groupby(bins).mean()
-    return DriveDeviation(drive_name, int(per_bin.size), float(np.sqrt((per_bin**2).mean())),
+    return DriveDeviation(drive_name, int(per_bin.size), float(per_bin.std(ddof=0)),
                           float(per_bin.mean()))
 
 
@@ -137,50 +162,53 @@ def ungraded_deviations(data, sources: dict[str, str], min_n: int, min_bins: int
 
 def screen_ungraded_drives(data, params: dict, vehicle: dict):
     """Stage: leave out the drives without a grade source whose force departs from the graded
-    drives' road load by more than the climbing force of ``max_grade_equivalent_pct`` (module
-    docstring). ``params``: ``enabled``, ``max_grade_equivalent_pct`` (%), ``min_common_bins``,
+    drives' road load by more than a grade's climbing force (module docstring). ``params``:
+    ``enabled``, ``max_grade_variation_pct``, ``max_grade_offset_pct`` (%), ``min_common_bins``,
     ``min_contributions_per_direction``, ``min_heading_share`` (as ``balance_directions``).
     The deviations are in ``extra["ungraded_screen"]``, a funnel row and the notes."""
-    enabled, grade_pct, min_bins, min_n, share = _settings(params)
+    st = _settings(params)
     sources = dict(data.extra.get("grade_sources") or {})
     c = data.contributions
-    if not enabled or c.empty or UNGRADED not in sources.values():
+    if not st.enabled or c.empty or UNGRADED not in sources.values():
         return data
-    devs = ungraded_deviations(data, sources, min_n, min_bins, share)
+    devs = ungraded_deviations(data, sources, st.min_n, st.min_bins, st.share)
     if not devs:
         return data
-    limit_n = mass_during_test_kg(vehicle) * G_MPS2 * grade_pct / 100.0
-    drop = sorted(d.drive for d in devs if np.isfinite(d.rms_n) and d.rms_n > limit_n)
-    unchecked = sorted(d.drive for d in devs if not np.isfinite(d.rms_n))
+    weight_n = mass_during_test_kg(vehicle) * G_MPS2 / 100.0  # climbing force per % of grade
+    scatter_n, offset_n = st.variation_pct * weight_n, st.offset_pct * weight_n
+    drop = sorted(d.drive for d in devs
+                  if d.checked and (d.scatter_n > scatter_n or abs(d.offset_n) > offset_n))
+    unchecked = sorted(d.drive for d in devs if not d.checked)
     notes = list(data.notes)
-    for d in devs:
-        if d.drive in drop:
-            notes.append(
-                f"drive {d.drive}: no grade source, and its coasts depart from the graded drives' "
-                f"road load by {d.rms_n:.0f} N RMS over {d.n_bins} speed bins (mean {d.mean_n:+.0f} N), "
-                f"more than the climbing force of a {grade_pct:g} % grade ({limit_n:.0f} N; "
-                "screen_ungraded_drives.max_grade_equivalent_pct): a road of unknown grade, left out")
+    for d in (d for d in devs if d.drive in drop):
+        notes.append(
+            f"drive {d.drive}: no grade source, and over {d.n_bins} speed bins its coasts depart "
+            f"from the graded drives' road load by a scatter of {d.scatter_n:.0f} N and an offset "
+            f"of {d.offset_n:+.0f} N, beyond the climbing force of a {st.variation_pct:g} % grade "
+            f"varying along the road ({scatter_n:.0f} N) or of a {st.offset_pct:g} % mean grade "
+            f"({offset_n:.0f} N; screen_ungraded_drives.max_grade_variation_pct / "
+            "max_grade_offset_pct): a road of unknown grade, left out")
     if unchecked:
-        notes.append(f"drives {unchecked}: no grade source and fewer than {min_bins} speed bins in "
-                     "common with the graded drives (screen_ungraded_drives.min_common_bins): "
-                     "not checked, kept uncorrected")
+        notes.append(f"drives {unchecked}: no grade source and fewer than {st.min_bins} speed "
+                     "bins in common with the graded drives (screen_ungraded_drives."
+                     "min_common_bins): not checked, kept uncorrected")
     seg_drive = data.samples.groupby("segment")["drive"].first().astype(str)
-    keep_c = ~c["segment"].map(seg_drive).isin(drop).to_numpy(bool)
-    out_c = c.loc[keep_c].reset_index(drop=True)
+    out_c = c.loc[~c["segment"].map(seg_drive).isin(drop).to_numpy(bool)].reset_index(drop=True)
     samples = data.samples.loc[~data.samples["drive"].astype(str).isin(drop).to_numpy(bool)]
-    summary = "; ".join(f"{d.drive}: {d.rms_n:.0f} N over {d.n_bins} bins"
-                        if np.isfinite(d.rms_n) else f"{d.drive}: {d.n_bins} bins, not checked"
+    summary = "; ".join(f"{d.drive}: scatter {d.scatter_n:.0f} N, offset {d.offset_n:+.0f} N over "
+                        f"{d.n_bins} bins" if d.checked else f"{d.drive}: {d.n_bins} bins, not checked"
                         for d in devs)
     row = {"step": "screen_ungraded_drives", "kdd_step": "transformation",
            "n_segments": int(out_c["segment"].nunique()), "n_samples": int(out_c["n_samples"].sum()),
            "duration_s": float(out_c["n_samples"].sum() / data.sample_rate_hz),
-           "note": f"drives without a grade source vs the graded drives (limit {limit_n:.0f} N = "
-                   f"{grade_pct:g} % grade): {summary}"
-                   + (f"; left out: {drop}" if drop else "")}
+           "note": f"drives without a grade source vs the graded drives (limits: scatter "
+                   f"{scatter_n:.0f} N = {st.variation_pct:g} % grade, offset {offset_n:.0f} N = "
+                   f"{st.offset_pct:g} %): {summary}" + (f"; left out: {drop}" if drop else "")}
     funnel = (*data.funnel, row)
     check_survivors(data.case, "coastdown", funnel)
-    table: dict[str, Any] = {d.drive: {"n_bins": d.n_bins, "rms_n": d.rms_n, "mean_n": d.mean_n,
-                                       "left_out": d.drive in drop} for d in devs}
+    table: dict[str, Any] = {d.drive: {"n_bins": d.n_bins, "scatter_n": d.scatter_n,
+                                       "offset_n": d.offset_n, "left_out": d.drive in drop}
+                             for d in devs}
     return replace(data, contributions=out_c, samples=samples, funnel=funnel,
                    notes=tuple(dict.fromkeys(notes)),
                    extra={**data.extra, "ungraded_screen": table})
