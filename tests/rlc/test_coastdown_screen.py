@@ -122,7 +122,8 @@ def test_too_few_common_bins_keeps_the_drive_and_says_so():
     assert any("not checked" in n and "min_common_bins" in n for n in notes)
 
 
-@pytest.mark.parametrize("bad", [{"max_grade_variation_pct": 0.0}, {"max_grade_offset_pct": -1.0}, {"min_common_bins": 1},
+@pytest.mark.parametrize("bad", [{"max_grade_variation_pct": 0.0}, {"max_grade_offset_pct": -1.0},
+                                 {"min_common_bins": 1},
                                  {"min_heading_share": 2.0}])
 def test_bad_settings_name_the_block(bad):
     data = RlcData(case="low", method="coastdown", samples=pd.DataFrame(), raw=pd.DataFrame(),

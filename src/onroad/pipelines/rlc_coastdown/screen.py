@@ -1,4 +1,5 @@
-"""Coasts on roads of unknown grade, checked against the graded ones (stage ``screen_ungraded_drives``).
+"""Coasts on roads of unknown grade, checked against the graded ones (stage
+``screen_ungraded_drives``).
 
 A drive without any grade source (no IMU pitch, no GNSS altitude, not corrected by
 ``choose_speed_signal``) carries the climbing force ``m g sin(alpha)`` of its road in every
@@ -20,14 +21,15 @@ themselves carry (one public-road drive with wind and drafting is a reference 30
 drive is left out when its scatter exceeds the climbing force of ``max_grade_variation_pct`` or
 its offset that of ``max_grade_offset_pct`` (``m g grade``, m the mass while driven), with a
 funnel row naming the drive and both numbers; a drive sharing fewer than ``min_common_bins``
-speed bins with the graded drives cannot be checked and is kept (noted). A case whose drives all lack a grade source (a
-declared-flat track, a car without an IMU) is not screened: nothing to check against, and the
-``choose_speed_signal`` warning stands.
+speed bins with the graded drives cannot be checked and is kept (noted). A case whose drives
+all lack a grade source (a car without an IMU, a track drives.yml does not declare
+``road_grade: flat``) is not screened: nothing to check against, and the
+``choose_speed_signal`` warning stands. A drive declared flat is a grade source of its own.
 
-On the taycan campaigns the ungraded test-track coasts scatter 6-24 N (up to 0.1 % of grade on
-2.5 t) with offsets of 3-15 N, and one referenced to a single windy autobahn drive 29 N with a
-37 N offset: all kept. A public-road drive that lost its IMU file (unseen campaign 6161,
-0.4-1.1 % grade) scatters 243 N and is left out (docs/road_load.md, step 10).
+On the taycan campaigns the ungraded test-track coasts scatter 4-23 N (up to 0.1 % of grade on
+2.5 t) with offsets within ±15 N, and one referenced to a single windy autobahn drive 31 N with
+a +33 N offset: all kept. A public-road drive that lost its IMU file (unseen campaign 6161,
+0.4-1.1 % grade) scatters 241 N and is left out (docs/road_load.md, step 10).
 """
 
 from __future__ import annotations
@@ -195,11 +197,12 @@ def screen_ungraded_drives(data, params: dict, vehicle: dict):
     seg_drive = data.samples.groupby("segment")["drive"].first().astype(str)
     out_c = c.loc[~c["segment"].map(seg_drive).isin(drop).to_numpy(bool)].reset_index(drop=True)
     samples = data.samples.loc[~data.samples["drive"].astype(str).isin(drop).to_numpy(bool)]
-    summary = "; ".join(f"{d.drive}: scatter {d.scatter_n:.0f} N, offset {d.offset_n:+.0f} N over "
-                        f"{d.n_bins} bins" if d.checked else f"{d.drive}: {d.n_bins} bins, not checked"
-                        for d in devs)
+    summary = "; ".join(
+        f"{d.drive}: scatter {d.scatter_n:.0f} N, offset {d.offset_n:+.0f} N over {d.n_bins} bins"
+        if d.checked else f"{d.drive}: {d.n_bins} bins, not checked" for d in devs)
     row = {"step": "screen_ungraded_drives", "kdd_step": "transformation",
-           "n_segments": int(out_c["segment"].nunique()), "n_samples": int(out_c["n_samples"].sum()),
+           "n_segments": int(out_c["segment"].nunique()),
+           "n_samples": int(out_c["n_samples"].sum()),
            "duration_s": float(out_c["n_samples"].sum() / data.sample_rate_hz),
            "note": f"drives without a grade source vs the graded drives (limits: scatter "
                    f"{scatter_n:.0f} N = {st.variation_pct:g} % grade, offset {offset_n:.0f} N = "
