@@ -107,6 +107,12 @@ def segment_directions(samples: pd.DataFrame, contributions: pd.DataFrame,
     return pd.concat(parts)
 
 
+def has_both_directions(s: np.ndarray, min_n: int) -> bool:
+    """Whether directions ``s`` (+1 / -1 / 0) hold at least ``min_n`` of each sign: enough to
+    fit a direction offset."""
+    return bool((s > 0).sum() >= min_n and (s < 0).sum() >= min_n)
+
+
 def _significant_speed_terms(x: np.ndarray, f: np.ndarray, coef: np.ndarray, names: list,
                              min_t: float) -> list[bool]:
     """Per directional term whether to keep it: offsets always; a speed (wind) term only when
@@ -155,9 +161,9 @@ def balance_directions(data, params: dict):
     cols, names = [np.ones_like(v), v, v * v], []
     for d in pd.unique(drive[s != 0]):
         m = drive == d
-        pos, neg = m & (s > 0), m & (s < 0)
-        if pos.sum() < min_n or neg.sum() < min_n:
+        if not has_both_directions(s[m], min_n):
             continue
+        pos, neg = m & (s > 0), m & (s < 0)
         cols.append(np.where(m, s, 0.0))
         names.append((d, "offset_n"))
         spans = [np.ptp(v[k]) for k in (pos, neg)]

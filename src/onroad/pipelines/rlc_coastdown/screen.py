@@ -41,7 +41,7 @@ import numpy as np
 import pandas as pd
 
 from onroad.physics.units import G_MPS2
-from onroad.pipelines.rlc_coastdown.balance import segment_directions
+from onroad.pipelines.rlc_coastdown.balance import has_both_directions, segment_directions
 from onroad.rlc import RoadLoadParameterError, check_survivors, mass_during_test_kg
 
 UNGRADED = "none"
@@ -94,27 +94,16 @@ def _settings(params: dict) -> ScreenSettings:
     return st
 
 
-def _direction_columns(drive: np.ndarray, s: np.ndarray, drives, min_n: int) -> list[np.ndarray]:
-    """One ``s`` column per drive of ``drives`` with at least ``min_n`` contributions in each
-    direction (its offset ``a_d``)."""
-    cols = []
-    for d in drives:
-        m = drive == d
-        if (m & (s > 0)).sum() >= min_n and (m & (s < 0)).sum() >= min_n:
-            cols.append(np.where(m, s, 0.0))
-    return cols
-
-
 def graded_road_load(v_kmh: np.ndarray, force_n: np.ndarray, drive: np.ndarray, s: np.ndarray,
-                     bins: np.ndarray, min_n: int) -> np.ndarray | None:
+                     bins: np.ndarray, min_n: int) -> np.ndarray:
     """Polynomial coefficients (``numpy.polyval`` order, N per (km/h)^k) of the graded drives'
-    road load fitted jointly with one direction offset per drive; None with no bin."""
-    n_bins = np.unique(bins).size
-    if n_bins == 0:
-        return None
-    degree = min(2, n_bins - 1)
+    road load fitted jointly with one direction offset ``s a_d`` per drive that has both
+    directions (non-empty input)."""
+    degree = min(2, np.unique(bins).size - 1)
     powers = [v_kmh**k for k in range(degree, -1, -1)]
-    x = np.column_stack(powers + _direction_columns(drive, s, pd.unique(drive), min_n))
+    offsets = [np.where(drive == d, s, 0.0) for d in pd.unique(drive)
+               if has_both_directions(s[drive == d], min_n)]
+    x = np.column_stack(powers + offsets)
     coef = np.linalg.lstsq(x, force_n, rcond=None)[0]
     return coef[:degree + 1]
 
@@ -126,7 +115,7 @@ def drive_deviation(drive_name: str, residual_n: np.ndarray, s: np.ndarray, bins
     if residual_n.size == 0 or np.unique(bins).size < min_bins:
         return DriveDeviation(drive_name, int(np.unique(bins).size), np.nan, np.nan)
     cols = [np.ones_like(residual_n)]
-    if (s > 0).sum() >= min_n and (s < 0).sum() >= min_n:
+    if has_both_directions(s, min_n):
         cols.append(s)
     coef = np.linalg.lstsq(np.column_stack(cols), residual_n, rcond=None)[0]
     symmetric = residual_n - (s * coef[1] if len(coef) > 1 else 0.0)
@@ -135,13 +124,12 @@ def drive_deviation(drive_name: str, residual_n: np.ndarray, s: np.ndarray, bins
                           float(per_bin.mean()))
 
 
-def ungraded_deviations(data, sources: dict[str, str], min_n: int, min_bins: int,
-                        share: float) -> list[DriveDeviation]:
+def ungraded_deviations(data, drive: np.ndarray, sources: dict[str, str], min_n: int,
+                        min_bins: int, share: float) -> list[DriveDeviation]:
     """Every ungraded drive of ``data`` against the graded drives' road load (module docstring);
-    empty when the case has no graded or no ungraded drive."""
+    ``drive``: the drive of each contribution. Empty when the case has no graded or no
+    ungraded drive."""
     c = data.contributions
-    seg_drive = data.samples.groupby("segment")["drive"].first().astype(str)
-    drive = c["segment"].map(seg_drive).to_numpy(object)
     ungraded = [d for d in pd.unique(drive) if sources.get(d) == UNGRADED]
     graded = [d for d in pd.unique(drive) if d in sources and sources[d] != UNGRADED]
     if not ungraded or not graded:
@@ -153,12 +141,12 @@ def ungraded_deviations(data, sources: dict[str, str], min_n: int, min_bins: int
     bins = c["group"].to_numpy()
     ref = np.isin(drive, graded)
     coef = graded_road_load(v[ref], f[ref], drive[ref], s[ref], bins[ref], min_n)
-    lo, hi = (float(v[ref].min()), float(v[ref].max())) if ref.any() else (np.inf, -np.inf)
+    lo, hi = float(v[ref].min()), float(v[ref].max())
     out = []
     for d in ungraded:
         m = (drive == d) & (v >= lo) & (v <= hi)
-        resid = f[m] - np.polyval(coef, v[m]) if coef is not None else np.array([])
-        out.append(drive_deviation(str(d), resid, s[m], bins[m], min_n, min_bins))
+        out.append(drive_deviation(str(d), f[m] - np.polyval(coef, v[m]), s[m], bins[m], min_n,
+                                   min_bins))
     return out
 
 
@@ -173,7 +161,9 @@ def screen_ungraded_drives(data, params: dict, vehicle: dict):
     c = data.contributions
     if not st.enabled or c.empty or UNGRADED not in sources.values():
         return data
-    devs = ungraded_deviations(data, sources, st.min_n, st.min_bins, st.share)
+    seg_drive = data.samples.groupby("segment")["drive"].first().astype(str)
+    drive = c["segment"].map(seg_drive).to_numpy(object)
+    devs = ungraded_deviations(data, drive, sources, st.min_n, st.min_bins, st.share)
     if not devs:
         return data
     weight_n = mass_during_test_kg(vehicle) * G_MPS2 / 100.0  # climbing force per % of grade
@@ -194,8 +184,7 @@ def screen_ungraded_drives(data, params: dict, vehicle: dict):
         notes.append(f"drives {unchecked}: no grade source and fewer than {st.min_bins} speed "
                      "bins in common with the graded drives (screen_ungraded_drives."
                      "min_common_bins): not checked, kept uncorrected")
-    seg_drive = data.samples.groupby("segment")["drive"].first().astype(str)
-    out_c = c.loc[~c["segment"].map(seg_drive).isin(drop).to_numpy(bool)].reset_index(drop=True)
+    out_c = c.loc[~np.isin(drive, drop)].reset_index(drop=True)
     samples = data.samples.loc[~data.samples["drive"].astype(str).isin(drop).to_numpy(bool)]
     summary = "; ".join(
         f"{d.drive}: scatter {d.scatter_n:.0f} N, offset {d.offset_n:+.0f} N over {d.n_bins} bins"
