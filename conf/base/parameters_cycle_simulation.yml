@@ -137,10 +137,11 @@ cycle_simulation:
       speed_edges_kmh: [0.0, 4.0, 8.0, 12.0, 16.0, 20.0, 30.0, 45.0, 60.0, 80.0, 100.0, 130.0, 160.0, 250.0]
       min_intervals_per_cell: 20  # fewer: the cell takes its nearest populated neighbour's share
       min_intervals: 200          # fewer braking intervals: no blending (all regenerated)
-      above_observed_decel: constant_force  # braking harder than any the drives showed: the motor
-                                  # regenerates the force it did at the hardest braking seen, the
-                                  # friction brakes take the rest (series blending above its
-                                  # threshold) | constant_share (the share seen there, a force
+      above_observed_decel: campaign_force  # braking harder than the drives did at that speed: the
+                                  # share seen there, up to the hardest regeneration (force) seen at
+                                  # any speed; the friction brakes take the rest (series blending
+                                  # above its threshold) | constant_force (the force of that speed's
+                                  # hardest braking) | constant_share (the share seen there, a force
                                   # growing with the deceleration: capacity never observed)
     recuperation:                 # each drive's lift-off recuperation, read from its own log
       liftoff_min_speed_kmh: 30.0 # above the speeds where regeneration fades

@@ -58,7 +58,7 @@ def test_within_the_observed_braking_both_fills_agree():
     """Where the drives braked, the cells are estimated from them whatever the fill: the share
     at 1.25 and 2.25 m/s^2 is the controller's within 0.03."""
     rows = _braking_rows(np.random.default_rng(4))
-    for how in ("constant_force", "constant_share"):
+    for how in ("campaign_force", "constant_force", "constant_share"):
         blend = estimate_blend([rows], {**OPTIONS, "above_observed_decel": how})
         got = blend.share_at(np.array([1.25, 2.25]), np.array([70.0, 70.0]))
         assert np.allclose(got, _true_share([1.25, 2.25]), atol=0.03)
@@ -68,3 +68,35 @@ def test_an_unknown_fill_names_the_parameter():
     rows = _braking_rows(np.random.default_rng(5))
     with pytest.raises(BlendError, match="above_observed_decel"):
         estimate_blend([rows], {**OPTIONS, "above_observed_decel": "linear"})
+
+
+def _gentle_in_town_rows(rng: np.random.Generator, n: int = 3000) -> pd.DataFrame:
+    """The drives of a small fold: hard braking (up to 2.5 m/s^2) only at 70-120 km/h, in town
+    (25-50 km/h) never above 1 m/s^2 (a cruise drive's exits); the same controller everywhere."""
+    fast = _braking_rows(rng, n // 2)
+    fast = fast[fast["speed_kmh"] >= 70.0]
+    b = rng.uniform(0.2, 1.0, n // 2)
+    v = rng.uniform(25.0, 50.0, n // 2)
+    demand = -80.0 * b
+    town = pd.DataFrame({"decel_mps2": b, "speed_kmh": v,
+                         "logged_torque_nm": demand * _true_share(b) * (1.0 + rng.normal(0.0, 0.02, b.size)),
+                         "demand_torque_nm": demand, "motor_speed_radps": v * 8.0, "dt_s": 1.0})
+    return pd.concat([fast, town[list(BLEND_COLUMNS)]], ignore_index=True)
+
+
+@pytest.mark.parametrize("decel_mps2", [1.75, 2.25, 3.25])
+def test_town_braking_harder_than_the_fold_keeps_the_campaigns_regenerated_force(decel_mps2):
+    """In town the fold's drives braked at most 1 m/s^2, at speed up to 2.5 m/s^2. The default
+    (``campaign_force``) keeps the town cells' share up to the largest regenerated deceleration
+    seen at any speed (the motor's force does not shrink with the speed): within 0.06 of the
+    controller at 1.75-3.25 m/s^2 and 37.5 km/h. ``constant_force`` (each speed on its own)
+    takes the town's gentle braking for the motor's limit: more than 0.3 too little at 1.75 and
+    2.25 m/s^2 (a mixed drive replayed 9 % high on a 2-drive campaign, docs/cycle_simulation.md)."""
+    rows = _gentle_in_town_rows(np.random.default_rng(6))
+    v = np.array([37.5])
+    truth = float(_true_share(decel_mps2))
+    default = estimate_blend([rows], {**OPTIONS, "above_observed_decel": "campaign_force"})
+    assert abs(float(default.share_at(np.array([decel_mps2]), v)[0]) - truth) < 0.06
+    per_speed = estimate_blend([rows], {**OPTIONS, "above_observed_decel": "constant_force"})
+    low = truth - float(per_speed.share_at(np.array([decel_mps2]), v)[0])
+    assert low > (0.3 if decel_mps2 < 3.0 else 0.1)

@@ -162,6 +162,22 @@ def test_decoded_only(variant):
     assert all("ambient_temperature_c" in v for v in dy.values())  # no CAN: drives.yml has it
 
 
+def test_gnss_export_gives_the_compact_family_a_grade_source(variant):
+    """The compact family has no IMU; with ``gnss_export`` every drive has its IMU/GNSS export
+    (the real campaign's shape: a logger with GNSS on a single-speed car), and the vehicle is
+    the same seed's."""
+    base = variant("compact_bev_1gear", seed=1, scale=0.2)
+    s, camp, truth = variant("compact_bev_1gear", variant="gnss_export+no_coastdowns", seed=1,
+                             scale=0.2)
+    assert not (base[1] / "imu").exists()
+    assert truth.drives and all(m["imu"] for m in truth.drives.values())
+    assert all(m["template"]["kind"] != "coastdown" for m in truth.drives.values())
+    for d in truth.drives:
+        head = (camp / "imu" / f"{d}.csv").read_text().splitlines()[0]
+        assert "altitude" in head and "pitch" in head, head
+    assert truth.draws == base[2].draws  # the vehicle and the sensors are the seed's
+
+
 def test_variant_errors_and_deep_merge(tmp_path, presets):
     with pytest.raises(SampleError, match="Unknown sample variant 'nope'"):
         generate_campaign("taycan_2gear", tmp_path / "c", tmp_path / "t", variant="nope",

@@ -87,6 +87,15 @@ def decoded_only(p: dict) -> dict:
     return p
 
 
+def gnss_export(p: dict) -> dict:
+    """Every drive with an IMU/GNSS export beside its recording (a logger with a built-in
+    GNSS/IMU, as many OBD loggers have), also on a preset whose vehicle has no IMU (the compact
+    family: then its constant-speed drives have a grade source and its replays a headline)."""
+    for d in _drives(p):
+        d["imu"] = True
+    return p
+
+
 def neutral(p: dict) -> dict:
     """Every difficulty parameter at its neutral value (no sensor offsets, 20 degC / 100 kPa,
     no drafting or gusts, ...): the easy generator, to isolate one effect with ``overrides``."""
@@ -112,6 +121,7 @@ VARIANTS: dict[str, Callable[[dict], dict]] = {
     "no_steering": no_steering,
     "few_shifts": few_shifts,
     "decoded_only": decoded_only,
+    "gnss_export": gnss_export,
     "neutral": neutral,
     "winter_day": _day(5.0, 96.0),
     "summer_day": _day(30.0, 101.0),

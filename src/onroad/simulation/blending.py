@@ -150,11 +150,18 @@ def estimate_blend(frames: Sequence[pd.DataFrame], options: Mapping[str, Any] | 
     columns without any data from the nearest populated column. None when fewer than
     ``min_intervals`` braking intervals are given.
 
-    ``above_observed_decel``: ``constant_force`` (default) keeps the regenerated *force* of the
-    highest deceleration the drives showed, ``s(b) = s_max b_max / b``: harder braking than the
-    campaign's is taken by the friction brakes, as a series-blending controller does above its
-    regeneration threshold, and the estimate claims no regeneration capacity it has not seen.
-    ``constant_share`` keeps the share (the regenerated force grows with the deceleration).
+    ``above_observed_decel`` (above a speed column's hardest braking):
+
+    * ``campaign_force`` (default) keeps that cell's share up to the largest regenerated
+      deceleration (``s b``, the motor's braking force per mass) of any cell of the campaign,
+      ``s(b) = min(s_max, max(s b) / b)``: the friction brakes take what is beyond the hardest
+      regeneration the drives showed at any speed, as a series-blending controller does above
+      its threshold, so the estimate claims no regeneration capacity it has not seen; and a
+      town column whose drives only braked gently is not taken for the motor's limit (its
+      force does not shrink with the speed; the power limit is applied apart, in the simulation).
+    * ``constant_force`` keeps the regenerated force of the column's own hardest braking,
+      ``s(b) = s_max b_max / b`` (the fill before; each speed on its own).
+    * ``constant_share`` keeps the share (the regenerated force grows with the deceleration).
 
     Options (conf ``replay.blending``): ``decel_edges_mps2``, ``speed_edges_kmh`` (cell edges),
     ``min_intervals_per_cell`` (default 20), ``min_intervals`` (default 200),
@@ -187,36 +194,43 @@ def estimate_blend(frames: Sequence[pd.DataFrame], options: Mapping[str, Any] | 
     share[ok] = np.clip(num[ok] / den[ok], 0.0, 1.0)
     centres_b = 0.5 * (b_edges[1:] + b_edges[:-1])
     centres_v = 0.5 * (v_edges[1:] + v_edges[:-1])
-    above = str(opts.get("above_observed_decel", "constant_force"))
+    above = str(opts.get("above_observed_decel", "campaign_force"))
     if above not in ABOVE_OBSERVED:
         raise BlendError(f"replay.blending.above_observed_decel must be one of {ABOVE_OBSERVED}, "
                          f"got {above!r} (conf/base/parameters_cycle_simulation.yml)")
-    share = _fill_cells(share, centres_b, above == "constant_force")
+    share = _fill_cells(share, centres_b, above)
     n = np.where(ok, cnt, 0.0)
     return RegenBlend(centres_b, centres_v, share, n, source)
 
 
-ABOVE_OBSERVED = ("constant_force", "constant_share")
+ABOVE_OBSERVED = ("campaign_force", "constant_force", "constant_share")
 """``replay.blending.above_observed_decel``: the regenerated share at decelerations harder than
-any the drives showed (see :func:`estimate_blend`)."""
+any the drives showed at that speed (see :func:`estimate_blend`)."""
 
 
-def _fill_cells(share: np.ndarray, decel_mps2: np.ndarray, constant_force: bool) -> np.ndarray:
+def _fill_cells(share: np.ndarray, decel_mps2: np.ndarray, above: str) -> np.ndarray:
     """Empty cells (NaN) of the share grid (rows: deceleration cells centred at ``decel_mps2``,
     m/s^2; columns: speed cells). Per speed column: the nearest populated cell along the
-    deceleration axis; above the column's highest populated cell, with ``constant_force``,
-    that cell's regenerated force (``s_max b_max / b``). Then columns without any data from the
-    nearest populated column."""
+    deceleration axis; above the column's highest populated cell as ``above`` says
+    (:data:`ABOVE_OBSERVED`): ``constant_force`` that cell's regenerated force
+    (``s_max b_max / b``), ``campaign_force`` that cell's share up to the largest regenerated
+    deceleration of any populated cell (``min(s_max, max(s b) / b)``), ``constant_share`` that
+    cell's share. Then columns without any data from the nearest populated column."""
     out = share.copy()
+    populated = np.isfinite(share)
+    regen_decel = np.where(populated, share * decel_mps2[:, None], 0.0)
+    cap = float(regen_decel.max()) if populated.any() else 0.0
     for j in range(out.shape[1]):
         col = out[:, j]
         have = np.flatnonzero(np.isfinite(col))
         if have.size:
             idx = have[np.abs(np.arange(col.size)[:, None] - have[None, :]).argmin(axis=1)]
             filled = col[idx]
-            if constant_force:
-                top = have[-1]
+            top = have[-1]
+            if above == "constant_force":
                 filled[top + 1:] = col[top] * decel_mps2[top] / decel_mps2[top + 1:]
+            elif above == "campaign_force":
+                filled[top + 1:] = np.minimum(col[top], cap / decel_mps2[top + 1:])
             out[:, j] = filled
     have = np.flatnonzero(np.isfinite(out[0]))
     if have.size == 0:
