@@ -23,12 +23,13 @@ def _true_share(decel_mps2):
     return np.minimum(1.0, THRESHOLD_MPS2 / np.asarray(decel_mps2, dtype=float))
 
 
-def _braking_rows(rng: np.random.Generator, n: int = 3000, max_decel_mps2: float = 2.5) -> pd.DataFrame:
-    """1-s braking intervals at 30-120 km/h, 0.2 m/s^2 up to ``max_decel_mps2``, a demand torque
-    proportional to the deceleration (N m at the motor) and the logged torque its regenerated
-    share, with 2 % noise."""
+def _braking_rows(rng: np.random.Generator, n: int = 3000, max_decel_mps2: float = 2.5,
+                  speed_kmh: tuple[float, float] = (30.0, 120.0)) -> pd.DataFrame:
+    """1-s braking intervals at ``speed_kmh`` (30-120 km/h), 0.2 m/s^2 up to ``max_decel_mps2``,
+    a demand torque proportional to the deceleration (N m at the motor) and the logged torque
+    its regenerated share, with 2 % noise."""
     b = rng.uniform(0.2, max_decel_mps2, n)
-    v = rng.uniform(30.0, 120.0, n)
+    v = rng.uniform(*speed_kmh, n)
     demand = -80.0 * b
     logged = demand * _true_share(b) * (1.0 + rng.normal(0.0, 0.02, n))
     return pd.DataFrame({"decel_mps2": b, "speed_kmh": v, "logged_torque_nm": logged,
@@ -73,15 +74,9 @@ def test_an_unknown_fill_names_the_parameter():
 def _gentle_in_town_rows(rng: np.random.Generator, n: int = 3000) -> pd.DataFrame:
     """The drives of a small fold: hard braking (up to 2.5 m/s^2) only at 70-120 km/h, in town
     (25-50 km/h) never above 1 m/s^2 (a cruise drive's exits); the same controller everywhere."""
-    fast = _braking_rows(rng, n // 2)
-    fast = fast[fast["speed_kmh"] >= 70.0]
-    b = rng.uniform(0.2, 1.0, n // 2)
-    v = rng.uniform(25.0, 50.0, n // 2)
-    demand = -80.0 * b
-    town = pd.DataFrame({"decel_mps2": b, "speed_kmh": v,
-                         "logged_torque_nm": demand * _true_share(b) * (1.0 + rng.normal(0.0, 0.02, b.size)),
-                         "demand_torque_nm": demand, "motor_speed_radps": v * 8.0, "dt_s": 1.0})
-    return pd.concat([fast, town[list(BLEND_COLUMNS)]], ignore_index=True)
+    fast = _braking_rows(rng, n // 2, speed_kmh=(70.0, 120.0))
+    town = _braking_rows(rng, n // 2, max_decel_mps2=1.0, speed_kmh=(25.0, 50.0))
+    return pd.concat([fast, town], ignore_index=True)
 
 
 @pytest.mark.parametrize("decel_mps2", [1.75, 2.25, 3.25])

@@ -217,9 +217,8 @@ def _fill_cells(share: np.ndarray, decel_mps2: np.ndarray, above: str) -> np.nda
     deceleration of any populated cell (``min(s_max, max(s b) / b)``), ``constant_share`` that
     cell's share. Then columns without any data from the nearest populated column."""
     out = share.copy()
-    populated = np.isfinite(share)
-    regen_decel = np.where(populated, share * decel_mps2[:, None], 0.0)
-    cap = float(regen_decel.max()) if populated.any() else 0.0
+    regen_decel = share * decel_mps2[:, None]  # the regenerated deceleration per cell, m/s^2
+    cap = float(np.nanmax(regen_decel)) if np.isfinite(regen_decel).any() else 0.0
     for j in range(out.shape[1]):
         col = out[:, j]
         have = np.flatnonzero(np.isfinite(col))
