@@ -103,6 +103,14 @@ cycle_simulation:
       min_speed_kmh: 20.0         # samples above this GNSS speed count, km/h
       min_samples: 600            # fewer: the CAN speed as logged
       max_deviation: 0.05         # |scale - 1| beyond this: a mapping error, not applied
+    charging:                     # standstills at a charger (a logger that records while the car
+                                  # charges): left out of the measured and the simulated energy,
+                                  # reported per drive (charging_s, charging_kwh; docs/cycle_simulation.md)
+      enabled: true
+      max_speed_kmh: 0.5          # standstill: CAN speed at or below this, km/h
+      min_power_w: 1000.0         # charging: battery power U*I below minus this, W (at standstill only a
+                                  # charger feeds the battery; the auxiliaries draw)
+      min_duration_s: 10.0        # less charging time within one standstill: not a charging stop, s
     idle_power_w: estimate        # W, or "estimate": median (U*I - P_aux) at |torque| <= idle_max_abs_torque_nm
     idle_max_abs_torque_nm: 2.0
     drivetrain_loss: estimate     # estimate: gearbox mesh/drag + rotor inertia fitted on the campaign's

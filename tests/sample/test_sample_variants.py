@@ -218,3 +218,25 @@ def test_compact_family_uses_another_dbc_style(compact):
     ref = [msg.decode(bytes(frames.data[k][:8]))["VehSpd"] for k in rows]
     np.testing.assert_allclose(sig["vehicle_speed"].values[:50], ref, atol=1e-9)
     assert set(np.unique(sig["drive_mode"].values)) == {"normal"}
+
+
+def test_charging_stop_feeds_the_battery_at_standstill(variant):
+    """``charging_stop``: the first everyday drive stops for 5 min at an 11 kW charger; the
+    battery current is negative (charging) there and the state of charge rises, with the
+    vehicle at standstill; the other drives have no charger."""
+    _, _, truth = variant("compact_bev_1gear", variant="charging_stop", seed=1, scale=0.2)
+    mixed = [d for d, m in truth.drives.items() if m["template"]["kind"] == "mixed"]
+    for d in truth.drives:
+        tr = truth.traces(d)
+        at = tr["charging_power_w"].to_numpy() > 0
+        if d != mixed[0]:
+            assert not at.any()
+            continue
+        dt = float(np.median(np.diff(tr["time_s"])))
+        assert at.sum() * dt == pytest.approx(300.0, abs=1.0)
+        assert tr["charging_power_w"].max() == pytest.approx(11_000.0)
+        assert (tr.loc[at, "speed_kmh"] == 0.0).all()
+        full = tr["charging_power_w"].to_numpy() >= 11_000.0
+        assert (tr.loc[full, "battery_current_a"] < -10.0).all()
+        soc = tr.loc[at, "soc_pct"].to_numpy()
+        assert soc[-1] - soc[0] > 0.5  # 0.9 kWh into the battery

@@ -170,16 +170,36 @@ def _trace_table(out: dict, road, idx: np.ndarray, electrical: dict[str, np.ndar
     })
 
 
+CHARGING_RAMP_S = 5.0
+"""Time a charger takes to ramp its power up (and down), s."""
+
+
+def charging_power_w(t_s: np.ndarray, segments: list[dict]) -> np.ndarray:
+    """Power a charger feeds into the battery, W (>= 0), per sample of times ``t_s``: the
+    ``charging`` segments' ``charging_power_w``, ramped over :data:`CHARGING_RAMP_S` at both
+    ends."""
+    p = np.zeros_like(np.asarray(t_s, dtype=float))
+    for seg in segments:
+        if seg.get("kind") != "charging":
+            continue
+        t0, t1, pw = float(seg["t_start_s"]), float(seg["t_end_s"]), float(seg["charging_power_w"])
+        ramp = np.clip(np.minimum(t_s - t0, t1 - t_s) / CHARGING_RAMP_S, 0.0, 1.0)
+        p = p + pw * ramp
+    return p
+
+
 def _electrical(out: dict, motor, battery, preset: dict, draws: dict, rng: np.random.Generator,
-                dt_s: float) -> dict[str, np.ndarray]:
-    """Motor electrical power, auxiliaries (heating, cooling) and the battery's answer."""
+                dt_s: float, segments: list[dict] | None = None) -> dict[str, np.ndarray]:
+    """Motor electrical power, auxiliaries (heating, cooling), a charger's power at a charging
+    stop and the battery's answer."""
     w, torque, neutral = out["w"], out["torque"], out["neutral"]
     p_el = np.where(neutral & (w < 1.0), motor.standby_w, motor.electrical_power_w(w, torque))
     aux, heating, cooling = _aux_power(rng, out["t"], dt_s, preset, draws)
+    charge = charging_power_w(out["t"], segments or [])
     soc0 = float(rng.uniform(*preset["battery"]["soc_start_pct"]))
-    soc, current, voltage = battery.simulate(p_el + aux, dt_s, soc0)
+    soc, current, voltage = battery.simulate(p_el + aux - charge, dt_s, soc0)
     return {"electrical_power_w": p_el, "aux_power_w": aux, "heating_power_w": heating,
-            "cooling_power_w": cooling, "battery_current_a": current,
+            "cooling_power_w": cooling, "charging_power_w": charge, "battery_current_a": current,
             "battery_voltage_v": voltage, "soc_pct": soc}
 
 
@@ -234,7 +254,7 @@ def simulate_drive(preset: dict, name: str, spec: dict, start_unix_s: float,
     sim = DriveSimulator(veh, motor, road, mode, strategy.modes.get(mode), suspension,
                          strategy.interruption_s, tables, rng, dt_s)
     out = sim.run(phases)
-    electrical = _electrical(out, motor, battery, preset, draws, rng, dt_s)
+    electrical = _electrical(out, motor, battery, preset, draws, rng, dt_s, sim.segments)
     idx, lat, lon, alt = _position(road, out, preset["origin"])
     traces = _trace_table(out, road, idx, electrical, lat, lon, alt)
     for e in sim.shift_events:

@@ -173,6 +173,25 @@ def template_count(value, rng: np.random.Generator) -> int:
     return int(value)
 
 
+def with_charging_stop(phases: list[Phase], stop: dict | None) -> list[Phase]:
+    """``phases`` with a charging stop in the middle (``stop``: ``duration_s``, s, and
+    ``power_w``, W, into the battery; None: unchanged): braking to standstill, then a standstill
+    labelled ``charging`` during which a charger feeds the battery, as a logger that keeps
+    recording at a charging station or a wallbox records it."""
+    if not stop:
+        return phases
+    duration, power = float(stop["duration_s"]), float(stop["power_w"])
+    if duration <= 0 or power <= 0:
+        raise SampleError(f"sample_data charging_stop needs duration_s > 0 and power_w > 0, "
+                          f"got {stop!r}")
+    mid = len(phases) // 2
+    return [*phases[:mid],
+            Phase("speed", target_kmh=0.0, decel_mps2=1.5, label="brake"),
+            Phase("standstill", duration_s=duration, label="charging",
+                  meta={"charging_power_w": power}),
+            *phases[mid:]]
+
+
 def build_phases(rng: np.random.Generator, spec: dict, scale_reps: float,
                  max_speed_gear1_kmh: float) -> list[Phase]:
     """Phases of one drive template ``spec`` (a preset ``campaign.drives`` entry); repetition
@@ -194,8 +213,9 @@ def build_phases(rng: np.random.Generator, spec: dict, scale_reps: float,
         return cruise_phases(rng, list(spec["speeds_kmh"]), float(spec.get("hold_s", 70)), susp,
                              span)
     if kind == "mixed":
-        return mixed_phases(rng, float(spec.get("duration_s", 400)) * max(factor, 0.05),
-                            spec.get("road", "country"))
+        phases = mixed_phases(rng, float(spec.get("duration_s", 400)) * max(factor, 0.05),
+                              spec.get("road", "country"))
+        return with_charging_stop(phases, spec.get("charging_stop"))
     if kind == "shift_passes":
         return shift_pass_phases(rng, rep(spec.get("passes", 16)), max_speed_gear1_kmh)
     raise SampleError(

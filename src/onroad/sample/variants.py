@@ -96,6 +96,21 @@ def gnss_export(p: dict) -> dict:
     return p
 
 
+CHARGING_STOP = {"duration_s": 300.0, "power_w": 11000.0}
+"""The ``charging_stop`` variant's stop: 5 min at an 11 kW (three-phase AC) charger."""
+
+
+def charging_stop(p: dict) -> dict:
+    """The first everyday (``mixed``) drive stops half-way at a charger
+    (:data:`CHARGING_STOP`) and the logger keeps recording: the battery takes ~0.9 kWh at
+    standstill, which the drive's measured battery energy must not be credited with."""
+    mixed = [d for d in _drives(p) if d["kind"] == "mixed"]
+    if not mixed:
+        raise SampleError("variant charging_stop needs a preset with an everyday (mixed) drive")
+    mixed[0]["charging_stop"] = dict(CHARGING_STOP)
+    return p
+
+
 def neutral(p: dict) -> dict:
     """Every difficulty parameter at its neutral value (no sensor offsets, 20 degC / 100 kPa,
     no drafting or gusts, ...): the easy generator, to isolate one effect with ``overrides``."""
@@ -122,6 +137,7 @@ VARIANTS: dict[str, Callable[[dict], dict]] = {
     "few_shifts": few_shifts,
     "decoded_only": decoded_only,
     "gnss_export": gnss_export,
+    "charging_stop": charging_stop,
     "neutral": neutral,
     "winter_day": _day(5.0, 96.0),
     "summer_day": _day(30.0, 101.0),

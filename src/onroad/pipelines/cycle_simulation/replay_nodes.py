@@ -34,6 +34,7 @@ from onroad.simulation.blending import (
     liftoff_force_n,
     recuperation_label,
 )
+from onroad.simulation.charging import CHARGING_COLUMNS, charging_mask, charging_summary
 from onroad.simulation.conditions import reference_road_load
 from onroad.simulation.drivetrain_loss import DrivetrainLoss, fit_drivetrain_loss, folds_by_drive
 from onroad.simulation.loss_rows import loss_regressors
@@ -199,6 +200,7 @@ def replay_drives(
         log.warning("replay.altitude_smoothing is no longer read: the grade is the altitude's "
                     "slope over replay.altitude_window_m of road (conf/base/"
                     "parameters_cycle_simulation.yml)")
+    drives_primary, charged = _without_charging_stops(drives_primary, replay.get("charging"))
     power_scale, scale_note = power_scale_of(power_calibration)
     log.info("replay: %s", scale_note)
     drives_primary = on_shaft_torque_axis(drives_primary, power_scale)
@@ -229,7 +231,29 @@ def replay_drives(
                 "regen_limit_source": regen_note}
     rows = _replay_rows(prepared, setups, fits, notes, settings,
                         dict(replay.get("recuperation") or {}))
-    return _tables(pd.DataFrame(rows), fits.overall, empty_blend)
+    details = pd.DataFrame(rows)
+    for col in CHARGING_COLUMNS:
+        details[col] = details["drive"].map(charged[col]).fillna(0.0).astype(float)
+    return _tables(details, fits.overall, empty_blend)
+
+
+def _without_charging_stops(drives_primary: pd.DataFrame, params: Mapping[str, Any] | None
+                            ) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """``drives_primary`` with its charging stops (:mod:`onroad.simulation.charging`, conf
+    ``replay.charging``) left out of the replay as a gap is, and the per-drive summary of what
+    was left out (a warning names each drive)."""
+    mask = charging_mask(drives_primary, params)
+    charged = charging_summary(drives_primary, mask)
+    for drive, row in charged.iterrows():
+        log.warning("replay: drive %s charged at standstill for %.0f s (%.2f kWh into the battery, "
+                    "up to %.1f kW): that standstill is left out of its measured and simulated "
+                    "energy (replay.charging)", drive, row["charging_s"], row["charging_kwh"],
+                    row["charging_max_kw"])
+    if not mask.any():
+        return drives_primary, charged
+    gap = (drives_primary["gap"].fillna(False).to_numpy(bool) if "gap" in drives_primary
+           else np.zeros(len(drives_primary), dtype=bool))
+    return drives_primary.assign(gap=gap | mask), charged
 
 
 def _replay_simulation(simulation: Mapping[str, Any], replay: Mapping[str, Any],

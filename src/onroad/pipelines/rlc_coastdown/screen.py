@@ -40,12 +40,13 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from onroad.physics.pitch import GRADE_SOURCES
 from onroad.physics.units import G_MPS2
 from onroad.pipelines.rlc_coastdown.balance import has_both_directions, segment_directions
 from onroad.rlc import RoadLoadParameterError, check_survivors, mass_during_test_kg
 
-UNGRADED = "none"
-"""The ``grade_sources`` value of a drive without any grade source (``drive_grades``)."""
+UNGRADED = GRADE_SOURCES[-1]
+"""``"none"``: the ``grade_sources`` value of a drive without any grade source (``drive_grades``)."""
 
 
 @dataclass(frozen=True)
@@ -130,8 +131,9 @@ def ungraded_deviations(data, drive: np.ndarray, sources: dict[str, str], min_n:
     ``drive``: the drive of each contribution. Empty when the case has no graded or no
     ungraded drive."""
     c = data.contributions
-    ungraded = [d for d in pd.unique(drive) if sources.get(d) == UNGRADED]
-    graded = [d for d in pd.unique(drive) if d in sources and sources[d] != UNGRADED]
+    drives = pd.unique(drive)
+    ungraded = [d for d in drives if sources.get(d) == UNGRADED]
+    graded = [d for d in drives if d in sources and sources[d] != UNGRADED]
     if not ungraded or not graded:
         return []
     dirs = segment_directions(data.samples, c, share)
