@@ -227,6 +227,9 @@ sample_data:
         test_load_kg: 150
         wheel_radius_m: 0.342
         gear_ratios: [11.53]
+        motor_coupled_in_neutral: false  # true: no clutch behind the reduction, in neutral the motor
+                                      # turns with the wheels and its spin loss brakes them (part of
+                                      # the coastdown road load below; docs/sample_campaign.md)
         driven_axles: 1
         frontal_area_m2: 2.36
         drag_coefficient: 0.267
@@ -236,6 +239,8 @@ sample_data:
         gear_shift_min_interval_s: 2.0
         wheelbase_m: 2.77
         steering_ratio: 14.5
+      # TRUE road load in neutral at the reference conditions (as above); with motor_coupled_in_neutral
+      # it holds the warm drivetrain spin loss at zero torque (drawn per seed, difficulty.drivetrain)
       road_load:
         medium: {f0: 152.0, f1: 0.350, f2: 0.02930}
       ambient: *ambient

@@ -240,3 +240,21 @@ def test_charging_stop_feeds_the_battery_at_standstill(variant):
         assert (tr.loc[full, "battery_current_a"] < -10.0).all()
         soc = tr.loc[at, "soc_pct"].to_numpy()
         assert soc[-1] - soc[0] > 0.5  # 0.9 kWh into the battery
+
+
+def test_coupled_neutral_turns_the_motor_and_brakes_the_coasting_car(variant):
+    """``coupled_neutral``: in neutral the motor follows the wheels and its spin loss acts (none
+    when decoupled); the preset's road load stays the truth (it holds that loss)."""
+    _, _, plain = variant("compact_bev_1gear", seed=1, scale=0.2)
+    _, _, coupled = variant("compact_bev_1gear", variant="coupled_neutral", seed=1, scale=0.2)
+    assert plain.road_load["medium"] == coupled.road_load["medium"]
+    coast = [d for d, m in coupled.drives.items() if m["template"]["kind"] == "coastdown"][0]
+    for truth, turns in ((plain, False), (coupled, True)):
+        tr = truth.traces(coast)
+        n = tr[tr["neutral"] & (tr["speed_kmh"] > 30.0)]
+        ratio, r = 11.53, 0.342
+        wheel_rpm = n["speed_kmh"] / 3.6 / r * ratio * 60.0 / (2.0 * np.pi)
+        following = np.abs(n["motor_speed_rpm"] - wheel_rpm) < 0.01 * wheel_rpm
+        assert following.mean() > 0.99 if turns else following.mean() < 0.2
+        assert (n["drivetrain_loss_torque_nm"] > 0.05).all() if turns else \
+            (n["drivetrain_loss_torque_nm"] == 0.0).all()

@@ -86,6 +86,14 @@ def vehicle_dyn(preset: dict, draws: dict, recuperation: str) -> VehicleDyn:
     rf = float(rolling_factor(temp, cond["k0_per_k"], mass["actual_kg"], mass["nominal_kg"]))
     af = float(air_density_factor(temp, press))
     ref = {k: (float(v["f0"]), float(v["f1"]), float(v["f2"])) for k, v in preset["road_load"].items()}
+    drivetrain = DrivetrainModel.from_params(preset["drivetrain"])
+    coupled = bool(veh.get("motor_coupled_in_neutral", False))
+    if coupled:  # the preset's road load is the coastdown's: rolling and air resistance plus
+        # the coupled motor's warm spin loss; the loop adds that loss itself (oil-temperature
+        # dependent), so its resistance is the rest
+        df0, df2 = drivetrain.neutral_spin_loss_coefficients(float(veh["gear_ratios"][0]),
+                                                             float(veh["wheel_radius_m"]))
+        ref = {k: (f0 - df0, f1, f2 - df2) for k, (f0, f1, f2) in ref.items()}
     day = {k: (f0 * rf, f1 * rf, f2 * af) for k, (f0, f1, f2) in ref.items()}
     rule = preset.get("levelling_rule")
     blend = BrakeBlend.from_params(preset["brake_blend"])
@@ -101,10 +109,11 @@ def vehicle_dyn(preset: dict, draws: dict, recuperation: str) -> VehicleDyn:
         cornering_stiffness_n_per_rad=float(cond["cornering_stiffness_n_per_rad"]),
         yaw_drag_per_rad2=float(cond["yaw_drag_per_rad2"]),
         liftoff_regen_force_n=blend.liftoff_n[recuperation], blend=blend,
-        drivetrain=DrivetrainModel.from_params(preset["drivetrain"]), ambient_c=temp,
+        drivetrain=drivetrain, ambient_c=temp,
         shift_min_interval_s=float(veh["gear_shift_min_interval_s"]),
         tyre_warmup_f0_excess=float(amb["tyre_warmup_f0_excess"]),
         tyre_warmup_tau_s=float(amb["tyre_warmup_tau_s"]),
+        motor_coupled_in_neutral=coupled,
     )
 
 
@@ -193,7 +202,10 @@ def _electrical(out: dict, motor, battery, preset: dict, draws: dict, rng: np.ra
     """Motor electrical power, auxiliaries (heating, cooling), a charger's power at a charging
     stop and the battery's answer."""
     w, torque, neutral = out["w"], out["torque"], out["neutral"]
-    p_el = np.where(neutral & (w < 1.0), motor.standby_w, motor.electrical_power_w(w, torque))
+    # in neutral the inverter stops switching once the motor is decoupled and spun down, or at
+    # once where the motor stays coupled (zero torque, no current: standby only)
+    off = neutral & ((w < 1.0) | bool(preset["vehicle"].get("motor_coupled_in_neutral", False)))
+    p_el = np.where(off, motor.standby_w, motor.electrical_power_w(w, torque))
     aux, heating, cooling = _aux_power(rng, out["t"], dt_s, preset, draws)
     charge = charging_power_w(out["t"], segments or [])
     soc0 = float(rng.uniform(*preset["battery"]["soc_start_pct"]))

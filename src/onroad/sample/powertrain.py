@@ -157,9 +157,12 @@ class DrivetrainModel:
         T_oil(t) = T_warm - (T_warm - T_ambient) * exp(-t / tau_oil)
 
     a spin loss with oil churning (rising with the square of the motor speed ``n`` in
-    1/min), more viscous when the oil is cold, plus a load-dependent mesh loss. Zero in neutral
-    (the motor is decoupled; the output-side bearings are part of the neutral road load). No
-    estimator of the project assumes this form. Attributes carry their units in their names;
+    1/min), more viscous when the oil is cold, plus a load-dependent mesh loss. In neutral zero
+    where the motor is decoupled (the output-side bearings are part of the neutral road load);
+    where it stays coupled (``vehicle.motor_coupled_in_neutral``: a single-speed reduction has
+    no clutch) the spin loss at zero torque brakes the coasting car, and the preset's road load
+    (the one a coastdown in neutral measures) contains its warm value
+    (:meth:`neutral_spin_loss_coefficients`). No estimator of the project assumes this form. Attributes carry their units in their names;
     ``torque_ref_nm`` is the motor's maximum torque, ``oil_warm_c`` the warm oil temperature.
     """
 
@@ -198,6 +201,15 @@ class DrivetrainModel:
         t = abs(torque_nm)
         return ((self.drag_nm + self.churning_nm_per_krpm2 * krpm * krpm) * cold
                 + t * (self.mesh_loss + self.mesh_loss_full_load * t / self.torque_ref_nm))
+
+    def neutral_spin_loss_coefficients(self, gear_ratio: float, wheel_radius_m: float
+                                       ) -> tuple[float, float]:
+        """``(df0_n, df2_n_per_kmh2)``: the warm spin loss at zero torque as road-load terms at
+        the wheels, ``df0 + df2 v^2`` (N, v in km/h) — what a coastdown in neutral measures on
+        top of the rolling and air resistance when the motor stays coupled."""
+        krpm_per_kmh = gear_ratio / (3.6 * wheel_radius_m) * RPM_PER_RADPS / 1000.0
+        to_wheel = gear_ratio / wheel_radius_m
+        return self.drag_nm * to_wheel, self.churning_nm_per_krpm2 * krpm_per_kmh ** 2 * to_wheel
 
     def loss_force_n(self, motor_torque_nm, speed_kmh, gear_ratio: float, wheel_radius_m: float,
                      oil_c=None):

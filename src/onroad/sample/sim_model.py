@@ -67,3 +67,4 @@ class VehicleDyn:
     shift_min_interval_s: float
     tyre_warmup_f0_excess: float = 0.0
     tyre_warmup_tau_s: float = 600.0
+    motor_coupled_in_neutral: bool = False

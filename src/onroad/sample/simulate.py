@@ -11,8 +11,9 @@ Longitudinal dynamics with the rotating mass, per step ``dt_s`` (100 Hz by defau
 with the day's coefficients (:class:`~onroad.sample.sim_model.VehicleDyn`), ``v_x = v +
 headwind`` and ``v_air`` the relative air velocity including the crosswind (yaw angle ``b``),
 ``d`` the drafting reduction behind a truck, ``T_loss`` the drivetrain loss
-(:class:`~onroad.sample.powertrain.DrivetrainModel`, zero in neutral where the motor is
-decoupled) and the cornering drag ``F_corner = (m*a_y)^2 / C`` of the bicycle model, with
+(:class:`~onroad.sample.powertrain.DrivetrainModel`; in neutral zero where the motor is
+decoupled, its zero-torque spin loss where ``motor_coupled_in_neutral``: a single-speed
+reduction without a clutch) and the cornering drag ``F_corner = (m*a_y)^2 / C`` of the bicycle model, with
 ``a_y = v^2 tan(delta)/L`` from the steering-wheel angle (road curvature + the driver's
 corrections + manoeuvres) over the steering ratio.
 
@@ -96,6 +97,7 @@ class DriveSimulator:
         warm_excess, warm_tau = veh.tyre_warmup_f0_excess, max(veh.tyre_warmup_tau_s, 1.0)
         oil_warm, amb = dtm.oil_warm_c, veh.ambient_c
         oil_tau = max(dtm.oil_tau_s, 1.0)
+        coupled = veh.motor_coupled_in_neutral
         level_state = LevellingState(veh.levelling) if (
             self.suspension == "auto" and veh.levelling is not None) else None
         fixed_level = self.suspension
@@ -280,7 +282,15 @@ class DriveSimulator:
                 # ---------------- torque at the motor: lift-off, blended braking, losses
                 w_eng = v / r * i_cur
                 t_loss = 0.0
-                if neutral:
+                if neutral and coupled:  # a single-speed reduction has no clutch: the motor
+                    t_em = 0.0           # turns with the wheels, its spin loss brakes them
+                    w_m = w_eng
+                    oil = oil_warm - (oil_warm - amb) * math.exp(-t / oil_tau)
+                    t_loss = dtm.loss_torque_nm(0.0, w_eng, oil)
+                    f_trac = -t_loss * i_cur / r
+                    m_eff = m_lin + J * i_cur * i_cur / (r * r)
+                    f_brake = 0.0
+                elif neutral:
                     t_em = 0.0
                     w_m = w_m * (1.0 - dt / 3.0)
                     f_trac = 0.0

@@ -111,6 +111,14 @@ def charging_stop(p: dict) -> dict:
     return p
 
 
+def coupled_neutral(p: dict) -> dict:
+    """The motor stays coupled in neutral, as behind a single-speed reduction without a
+    disconnect clutch: coasting turns it, its zero-torque spin loss (cold oil: more) brakes the
+    car and is part of the true road load, as it is of published coastdown targets."""
+    p["vehicle"]["motor_coupled_in_neutral"] = True
+    return p
+
+
 def neutral(p: dict) -> dict:
     """Every difficulty parameter at its neutral value (no sensor offsets, 20 degC / 100 kPa,
     no drafting or gusts, ...): the easy generator, to isolate one effect with ``overrides``."""
@@ -138,6 +146,7 @@ VARIANTS: dict[str, Callable[[dict], dict]] = {
     "decoded_only": decoded_only,
     "gnss_export": gnss_export,
     "charging_stop": charging_stop,
+    "coupled_neutral": coupled_neutral,
     "neutral": neutral,
     "winter_day": _day(5.0, 96.0),
     "summer_day": _day(30.0, 101.0),
