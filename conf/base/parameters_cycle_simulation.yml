@@ -108,8 +108,9 @@ cycle_simulation:
                                   # reported per drive (charging_s, charging_kwh; docs/cycle_simulation.md)
       enabled: true
       max_speed_kmh: 0.5          # standstill: CAN speed at or below this, km/h
-      min_power_w: 1000.0         # charging: battery power U*I below minus this, W (at standstill only a
-                                  # charger feeds the battery; the auxiliaries draw)
+      min_power_w: 500.0          # charging: battery power U*I below minus this, W (at standstill only a
+                                  # charger feeds the battery: the slowest mains charger gives ~1 kW net
+                                  # of the auxiliaries, a solar roof ~0.2 kW)
       min_duration_s: 10.0        # less charging time within one standstill: not a charging stop, s
     idle_power_w: estimate        # W, or "estimate": median (U*I - P_aux) at |torque| <= idle_max_abs_torque_nm
     idle_max_abs_torque_nm: 2.0

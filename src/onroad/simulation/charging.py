@@ -36,8 +36,9 @@ class ChargingRule:
     enabled: bool = True
     max_speed_kmh: float = 0.5
     """Standstill: CAN speed at or below this, km/h."""
-    min_power_w: float = 1000.0
-    """Charging: battery power below minus this, W (the auxiliaries draw, they never feed)."""
+    min_power_w: float = 500.0
+    """Charging: battery power below minus this, W. The auxiliaries draw and never feed; a
+    solar roof gives ~0.2 kW, the slowest mains charger ~1.4 kW (~1 kW net of the auxiliaries)."""
     min_duration_s: float = 10.0
     """A standstill with less charging time than this is not a charging stop, s."""
 
