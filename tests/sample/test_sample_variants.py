@@ -258,3 +258,23 @@ def test_coupled_neutral_turns_the_motor_and_brakes_the_coasting_car(variant):
         assert following.mean() > 0.99 if turns else following.mean() < 0.2
         assert (n["drivetrain_loss_torque_nm"] > 0.05).all() if turns else \
             (n["drivetrain_loss_torque_nm"] == 0.0).all()
+
+
+def test_everyday_trips_is_a_public_dataset_export(variant, tmp_path, presets):
+    """``everyday_trips``: six everyday trips as decoded CSV with the logged columns of a
+    public logger dataset (no gear, neutral, brake, steering, motor speed or DCDC column;
+    heating, air conditioning and elevation present); two-gear presets are refused."""
+    _, camp, truth = variant("compact_bev_1gear", variant="everyday_trips", seed=1, scale=0.2)
+    assert not (camp / "can").exists()
+    assert [m["template"]["kind"] for m in truth.drives.values()] == ["mixed"] * 6
+    cols = yaml.safe_load((camp / "decoded" / "columns.yml").read_text())
+    assert set(cols["signals"]) == {"vehicle_speed", "rear_motor_torque", "accelerator_pedal",
+                                    "hv_battery_current", "hv_battery_voltage",
+                                    "hv_battery_soc", "dcdc_power_hv", "altitude"}
+    assert cols["signals"]["dcdc_power_hv"]["columns"] == ["AirCon Power [kW]",
+                                                           "Heating Power CAN [kW]"]
+    head = (camp / "decoded" / "drive_001.csv").read_text().splitlines()[0].split(";")
+    assert "DCDC Power [kW]" not in head and "Elevation [m]" in head
+    with pytest.raises(SampleError, match="everyday_trips needs a single-speed preset"):
+        generate_campaign("taycan_2gear", tmp_path / "c", tmp_path / "t",
+                          variant="everyday_trips", presets=presets, progress=False)

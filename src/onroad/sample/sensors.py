@@ -237,7 +237,9 @@ def decoded_table(drive: DriveTruth, sens: dict, rng: np.random.Generator,
     the matching ``columns.yml`` mapping. The sensor errors are those of the CAN signals (speed
     bias and latency, torque gain, steering offset). Battery current is exported
     charging-positive, the auxiliary power as three kW columns (air conditioning, heating, DCDC)
-    that ``columns.yml`` sums into ``dcdc_power_hv``; GNSS altitude is included, pitch is not."""
+    that ``columns.yml`` sums into ``dcdc_power_hv`` (without ``dcdc_power_hv`` in ``logged``
+    the DCDC column is missing, as in public datasets that log only heating and air
+    conditioning); GNSS altitude is included, pitch is not."""
     tr = drive.traces
     num, held = _sampler(tr)
     ts = np.arange(0.0, drive.duration_s, 0.1)
@@ -274,9 +276,11 @@ def decoded_table(drive: DriveTruth, sens: dict, rng: np.random.Generator,
     aux, heat, cool = (num(c, ts) for c in ("aux_power_w", "heating_power_w", "cooling_power_w"))
     df["AirCon Power [kW]"] = np.round(cool / 1000.0, 4)
     df["Heating Power CAN [kW]"] = np.round(heat / 1000.0, 4)
-    df["DCDC Power [kW]"] = np.round((aux - heat - cool) / 1000.0, 4)
-    signals["dcdc_power_hv"] = {"columns": ["AirCon Power [kW]", "Heating Power CAN [kW]",
-                                            "DCDC Power [kW]"], "scale": 1000.0}
+    aux_columns = ["AirCon Power [kW]", "Heating Power CAN [kW]"]
+    if "dcdc_power_hv" in logged:  # else, as in public datasets, the DCDC (12 V) load is missing
+        df["DCDC Power [kW]"] = np.round((aux - heat - cool) / 1000.0, 4)
+        aux_columns.append("DCDC Power [kW]")
+    signals["dcdc_power_hv"] = {"columns": aux_columns, "scale": 1000.0}
     df["Elevation [m]"] = np.round(num("altitude_m", ts) + rng.normal(scale=0.3, size=n), 2)
     signals["altitude"] = {"column": "Elevation [m]"}
     columns_yml = {

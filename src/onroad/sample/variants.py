@@ -111,6 +111,31 @@ def charging_stop(p: dict) -> dict:
     return p
 
 
+EVERYDAY_TRIPS = ((900.0, "country"), (900.0, "autobahn"), (900.0, "country"),
+                  (900.0, "autobahn"), (600.0, "country"), (600.0, "autobahn"))
+"""The ``everyday_trips`` variant's drives: (duration, s, at scale 1; road)."""
+EVERYDAY_SIGNALS = ("vehicle_speed", "rear_motor_torque", "accelerator_pedal",
+                    "hv_battery_current", "hv_battery_voltage", "hv_battery_soc")
+"""What such an export logs besides heating, air-conditioning power and elevation."""
+
+
+def everyday_trips(p: dict) -> dict:
+    """Everyday trips only (no coastdown, no cruise-control holds, no shift passes), exported
+    as a public logger dataset is (decoded CSV, the raw-data contract's ``columns.yml``
+    example): speed, motor torque, accelerator pedal, battery current, voltage and state of
+    charge, heating and air-conditioning power (not the DCDC load), elevation; no gear,
+    neutral, brake, steering, motor speed or position. Single-speed presets only (without a
+    gear signal two gears cannot be told apart)."""
+    if len(p["vehicle"]["gear_ratios"]) != 1:
+        raise SampleError("variant everyday_trips needs a single-speed preset")
+    level = next(iter(p["road_load"]))
+    p["campaign"]["drives"] = [
+        {"kind": "mixed", "suspension": level, "mode": "normal", "duration_s": duration,
+         "road": road, "format": "decoded"} for duration, road in EVERYDAY_TRIPS]
+    p["logged"] = [s for s in p["logged"] if s in EVERYDAY_SIGNALS]
+    return p
+
+
 def coupled_neutral(p: dict) -> dict:
     """The motor stays coupled in neutral, as behind a single-speed reduction without a
     disconnect clutch: coasting turns it, its zero-torque spin loss (cold oil: more) brakes the
@@ -147,6 +172,7 @@ VARIANTS: dict[str, Callable[[dict], dict]] = {
     "gnss_export": gnss_export,
     "charging_stop": charging_stop,
     "coupled_neutral": coupled_neutral,
+    "everyday_trips": everyday_trips,
     "neutral": neutral,
     "winter_day": _day(5.0, 96.0),
     "summer_day": _day(30.0, 101.0),
