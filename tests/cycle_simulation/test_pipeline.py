@@ -91,6 +91,7 @@ def _catalog(tmp_path, n_gears=2, reference=True, estimated=None, params_patch=N
         "drives_primary": drives,
         "campaign_cases": campaign_cases(modes),
         "drives_meta": {},
+        "ingestion_report": pd.DataFrame({"drive": ["drive_000"], "signals_missing": [""]}),
         **_link_values(est, n_gears),
     }
     flat: dict = {}

@@ -55,6 +55,36 @@ def test_brake_blending_is_estimated_and_closes_the_gap(simulation_params, repla
     np.testing.assert_allclose(blend.share_at(b, v), true_share(b, v), atol=0.1)
 
 
+def test_brake_blending_is_estimated_without_a_brake_signal(simulation_params, replay_params):
+    """A log without the brake pedal (public datasets often have none): the blending is then
+    estimated over every braking demand, and the drives replay as with the pedal logged; taking
+    every braking demand as regenerated (the former fallback) puts them several per cent low."""
+    primary = synthetic_primary(5, blend=True)
+    blind = primary.drop(columns="brake")
+    _, logged, _, _ = _replay(primary, simulation_params, replay_params)
+    _, fitted, _, table = _replay(blind, simulation_params, replay_params)
+    _, all_regen, _, _ = _replay(blind, simulation_params,
+                                 {**replay_params, "blending": {"method": "none"}})
+    assert (all_regen["error_pct"] < -8.0).all()
+    assert fitted["error_pct"].abs().max() < 2.0
+    np.testing.assert_allclose(fitted["error_pct"], logged["error_pct"], atol=1.0)
+    blend = RegenBlend.from_frame(table)
+    b = np.array([0.25, 0.75, 1.25, 1.75])
+    v = np.array([50.0, 90.0, 50.0, 70.0])
+    np.testing.assert_allclose(blend.share_at(b, v), true_share(b, v), atol=0.1)
+    # the primary table fills a brake pedal that is not logged with False; the ingestion
+    # report's signals_missing tells the replay so
+    never = primary.assign(brake=False)
+    report = pd.DataFrame({"drive": sorted(never["drive"].unique()),
+                           "signals_missing": "gear_selected;brake_pedal_activated"})
+    est = estimated_parameters()
+    told = replay_drives(never, make_vehicle(2), est, runs(est), simulation_params,
+                         replay_params, ingestion_report=report)[1]
+    np.testing.assert_allclose(told["error_pct"], fitted["error_pct"], atol=1e-6)
+    _, untold, _, _ = _replay(never, simulation_params, replay_params)
+    assert (untold["error_pct"] < -8.0).all()
+
+
 def test_logged_heating_is_used_and_a_missing_aux_signal_is_estimated_at_standstill(
         simulation_params, replay_params):
     primary = synthetic_primary(3, heating_w=4000.0)

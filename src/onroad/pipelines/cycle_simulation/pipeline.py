@@ -73,7 +73,7 @@ def create_pipeline(registry: CaseRegistry | None = None, **kwargs: Any) -> Pipe
         Node(replay_drives,
              ["drives_primary", "vehicle", f"{S}.estimated_parameters", f"{S}.runs",
               f"params:{S}.simulation", f"params:{S}.replay", "campaign_cases", "drives_meta",
-              "power_calibration"],
+              "power_calibration", "ingestion_report"],
              ["drive_replay", f"{S}.drive_replay_details", f"{S}.drive_replay_summary",
               f"{S}.regen_blending"],
              name="replay_drives"),

@@ -34,7 +34,11 @@ from onroad.simulation.blending import (
     liftoff_force_n,
     recuperation_label,
 )
-from onroad.simulation.charging import CHARGING_COLUMNS, charging_mask, charging_summary
+from onroad.pipelines.cycle_simulation.replay_inputs import (
+    drives_without,
+    without_charging_stops,
+)
+from onroad.simulation.charging import CHARGING_COLUMNS
 from onroad.simulation.conditions import reference_road_load
 from onroad.simulation.drivetrain_loss import DrivetrainLoss, fit_drivetrain_loss, folds_by_drive
 from onroad.simulation.loss_rows import loss_regressors
@@ -100,15 +104,21 @@ def _near(mask: np.ndarray, guard: int) -> np.ndarray:
 
 
 def blend_rows(prep: DriveIntervals, setup: VehicleSetup) -> pd.DataFrame:
-    """Braking intervals (logged brake, in gear, moving) of one drive with the logged and the
-    demanded motor torque (``setup`` holds the drivetrain loss), for :func:`estimate_blend`."""
-    if prep.braking is None or prep.kin.dt_s.size == 0:
+    """Braking intervals (in gear, moving, a braking demand) of one drive with the logged and
+    the demanded motor torque (``setup`` holds the drivetrain loss), for
+    :func:`estimate_blend`: those with the brake pressed where the drive logs the brake, else
+    every interval with a braking demand. Without a brake signal the share then holds the
+    lift-off recuperation and the pedal's blending together, as the replay and the cycles apply
+    it (to every braking demand: :func:`onroad.simulation.powertrain.simulate`); assuming all
+    of it regenerated put brake-heavy drives 5-12 % low (an everyday-trips export)."""
+    if prep.kin.dt_s.size == 0:
         return pd.DataFrame()
     res = simulate(prep.kin, setup, gear=prep.gear, braking=prep.braking, neutral=prep.neutral,
                    resistance_n=prep.resistance_n)
     s = res.series
     demand = s["motor_torque_nm"].to_numpy()
-    ok = prep.braking & (prep.kin.speed_kmh > 0.0) & (demand < 0.0)
+    braking = prep.braking if prep.braking is not None else demand < 0.0
+    ok = braking & (prep.kin.speed_kmh > 0.0) & (demand < 0.0)
     if prep.neutral is not None:
         ok &= ~prep.neutral
     return pd.DataFrame({
@@ -167,6 +177,7 @@ def replay_drives(
     campaign_cases: Mapping[str, Any] | None = None,
     drives_meta: Mapping[str, Any] | None = None,
     power_calibration: Mapping[str, Any] | None = None,
+    ingestion_report: pd.DataFrame | None = None,
 ) -> tuple[pd.DataFrame, pd.DataFrame, pd.DataFrame, pd.DataFrame]:
     """Replay every drive of the campaign with the estimated parameters (validation without a
     lab) and compare with its measured battery energy.
@@ -179,7 +190,9 @@ def replay_drives(
     The logged motor torque is divided by the campaign's ``power_calibration`` (the maps' torque
     axis, :mod:`onroad.simulation.shaft_torque`), the CAN speed by its scale against the GNSS
     speed (``replay.can_speed_scale``, :mod:`onroad.simulation.speed_scale`), and the drives
-    are replayed at the mass they were driven at (:func:`driven_mass`).
+    are replayed at the mass they were driven at (:func:`driven_mass`). A drive whose log has
+    no brake pedal (``ingestion_report``'s ``signals_missing``) brakes on every braking demand,
+    and the blending is estimated over those (:func:`blend_rows`).
     Standby power: ``replay.idle_power_w`` (``estimate``: from the campaign). In-gear drivetrain
     loss: ``replay.drivetrain_loss`` (``estimate``: fitted). Loss and blending of a drive are
     fitted on the drives of the other folds (``drivetrain_loss_fit.folds``; ``cross_validate:
@@ -200,7 +213,7 @@ def replay_drives(
         log.warning("replay.altitude_smoothing is no longer read: the grade is the altitude's "
                     "slope over replay.altitude_window_m of road (conf/base/"
                     "parameters_cycle_simulation.yml)")
-    drives_primary, charged = _without_charging_stops(drives_primary, replay.get("charging"))
+    drives_primary, charged = without_charging_stops(drives_primary, replay.get("charging"))
     power_scale, scale_note = power_scale_of(power_calibration)
     log.info("replay: %s", scale_note)
     drives_primary = on_shaft_torque_axis(drives_primary, power_scale)
@@ -215,8 +228,14 @@ def replay_drives(
     log.info("replay: %s", mass_note)
     setups = _setups(runs, {**dict(vehicle), "test_mass_kg": mass_kg}, sim)
     replay = {**dict(replay), "wind": wind_options(replay, vehicle)}
+    no_brake = drives_without(ingestion_report, "brake_pedal_activated")
+    if no_brake:
+        log.info("replay: %d drive(s) log no brake pedal (%s): every braking demand counts as "
+                 "braking, and the blending is estimated over them", len(no_brake),
+                 ", ".join(sorted(no_brake)[:5]) + (" ..." if len(no_brake) > 5 else ""))
     prepared, notes = _prepare(drives_primary, setups, _drive_road_loads(estimated, runs, replay),
-                               replay, flat_drives(drives_meta), sim, station_winds(drives_meta))
+                               replay, flat_drives(drives_meta), sim, station_winds(drives_meta),
+                               no_brake)
     if not prepared:
         log.warning("replay: no drive could be replayed")
         return (pd.DataFrame(columns=list(DRIVE_REPLAY_COLUMNS)), pd.DataFrame(),
@@ -235,25 +254,6 @@ def replay_drives(
     for col in CHARGING_COLUMNS:
         details[col] = details["drive"].map(charged[col]).fillna(0.0).astype(float)
     return _tables(details, fits.overall, empty_blend)
-
-
-def _without_charging_stops(drives_primary: pd.DataFrame, params: Mapping[str, Any] | None
-                            ) -> tuple[pd.DataFrame, pd.DataFrame]:
-    """``drives_primary`` with its charging stops (:mod:`onroad.simulation.charging`, conf
-    ``replay.charging``) left out of the replay as a gap is, and the per-drive summary of what
-    was left out (a warning names each drive)."""
-    mask = charging_mask(drives_primary, params)
-    charged = charging_summary(drives_primary, mask)
-    for drive, row in charged.iterrows():
-        log.warning("replay: drive %s charged at standstill for %.0f s (%.2f kWh into the battery, "
-                    "up to %.1f kW): that standstill is left out of its measured and simulated "
-                    "energy (replay.charging)", drive, row["charging_s"], row["charging_kwh"],
-                    row["charging_max_kw"])
-    if not mask.any():
-        return drives_primary, charged
-    gap = (drives_primary["gap"].fillna(False).to_numpy(bool) if "gap" in drives_primary
-           else np.zeros(len(drives_primary), dtype=bool))
-    return drives_primary.assign(gap=gap | mask), charged
 
 
 def _replay_simulation(simulation: Mapping[str, Any], replay: Mapping[str, Any],
@@ -389,6 +389,7 @@ def _setups(runs: Mapping[str, Mapping[str, Any]], vehicle: Mapping[str, Any],
 def _prepare(drives_primary: pd.DataFrame, setups: Mapping[str, VehicleSetup],
              conditions: DriveRoadLoads, replay: Mapping[str, Any], flat: set[str],
              sim: Mapping[str, Any], winds: Mapping[str, Mapping[str, Any]] | None = None,
+             no_brake: set[str] | None = None,
              ) -> tuple[dict[str, tuple[DriveIntervals, str]], dict]:
     from onroad.cases import FIXED_MODE
 
@@ -403,6 +404,8 @@ def _prepare(drives_primary: pd.DataFrame, setups: Mapping[str, VehicleSetup],
                         drive, mode)
             continue
         s = setups[mode]
+        if str(drive) in (no_brake or set()) and "brake" in d:
+            d = d.drop(columns="brake")  # not logged: no "never pressed" flag
         levels, default, notes[str(drive)] = conditions.for_drive(d, mode, s.road_load)
         try:
             prep = prepare_drive(d, default, levels, replay, s.n_gears, s.aux_power_w,
