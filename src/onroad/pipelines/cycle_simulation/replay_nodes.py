@@ -19,6 +19,10 @@ import pandas as pd
 from tqdm.auto import tqdm
 
 from onroad.campaign_facts import flat_drives, station_winds
+from onroad.pipelines.cycle_simulation.replay_inputs import (
+    drives_without,
+    without_charging_stops,
+)
 from onroad.pipelines.cycle_simulation.settings import (
     DriveRoadLoads,
     driven_mass,
@@ -33,10 +37,6 @@ from onroad.simulation.blending import (
     estimate_blend,
     liftoff_force_n,
     recuperation_label,
-)
-from onroad.pipelines.cycle_simulation.replay_inputs import (
-    drives_without,
-    without_charging_stops,
 )
 from onroad.simulation.charging import CHARGING_COLUMNS
 from onroad.simulation.conditions import reference_road_load
