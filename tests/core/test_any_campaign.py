@@ -199,6 +199,27 @@ def test_the_single_speed_family_runs_with_the_same_conf(tmp_path):
     assert "single gear" in run.cases["gear_strategy.normal"]["reason"]
 
 
+def test_an_everyday_trips_export_with_a_charging_stop(tmp_path):
+    """The shape of a public logger export (``everyday_trips``: decoded CSV, no gear, neutral,
+    brake, steering or DCDC column) with a stop at a charger: no coastdown case, a
+    constant-speed road load, and every trip replayed with its altitude grade, the blending
+    estimated without a brake pedal and the charge left out of the first trip."""
+    camp = tmp_path / "campaign"
+    generate_campaign("compact_bev_1gear", camp, tmp_path / "truth", seed=3, scale=0.3,
+                      progress=False, variant="everyday_trips+charging_stop")
+    run = Run(tmp_path, camp)
+    run.assert_completed()
+    assert not run.estimated("rlc_coastdown")
+    assert "neutral" in run.cases["rlc_coastdown.fixed_level"]["reason"]
+    assert run.estimated("rlc_constant_speed")
+    replay = run.csv("07_model_output/drive_replay_details.csv").set_index("drive")
+    assert len(replay) == 6 and (replay["grade_source"] == "altitude").all()
+    assert not replay["blending"].str.contains("too few braking intervals").any()
+    assert replay.loc["drive_001", "charging_kwh"] > 0.3  # 300 s at 11 kW less the heating
+    assert (replay.drop(index="drive_001")["charging_kwh"] == 0.0).all()
+    assert replay["error_pct"].abs().max() < 10.0
+
+
 @pytest.mark.parametrize("defect", ["negative_mass", "no_vehicle_speed"])
 def test_defects_after_which_nothing_can_follow_stop_with_one_paragraph(tmp_path, defect):
     camp = campaign(tmp_path, preset="compact_bev_1gear", scale=0.1)
