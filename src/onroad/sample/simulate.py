@@ -282,10 +282,10 @@ class DriveSimulator:
                 # ---------------- torque at the motor: lift-off, blended braking, losses
                 w_eng = v / r * i_cur
                 t_loss = 0.0
+                oil = oil_warm - (oil_warm - amb) * math.exp(-t / oil_tau)
                 if neutral and coupled:  # a single-speed reduction has no clutch: the motor
                     t_em = 0.0           # turns with the wheels, its spin loss brakes them
                     w_m = w_eng
-                    oil = oil_warm - (oil_warm - amb) * math.exp(-t / oil_tau)
                     t_loss = dtm.loss_torque_nm(0.0, w_eng, oil)
                     f_trac = -t_loss * i_cur / r
                     m_eff = m_lin + J * i_cur * i_cur / (r * r)
@@ -309,7 +309,6 @@ class DriveSimulator:
                     elif t_cmd < 0.0:  # lift-off recuperation, faded and limited
                         t_cmd = max(t_cmd * blend.fade(v_kmh), -self._treg_limit(w_eng))
                     t_em = t_cmd
-                    oil = oil_warm - (oil_warm - amb) * math.exp(-t / oil_tau)
                     t_loss = dtm.loss_torque_nm(t_em, w_eng, oil)
                     f_trac = (t_em - t_loss) * i_cur / r
                     m_eff = m_lin + J * i_cur * i_cur / (r * r)
