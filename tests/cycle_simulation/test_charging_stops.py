@@ -9,7 +9,7 @@ import pytest
 
 from .cs_synthetic import estimated_parameters, make_vehicle, runs, synthetic_primary
 from onroad.pipelines.cycle_simulation.replay_nodes import replay_drives
-from onroad.simulation.charging import charging_mask, charging_summary
+from onroad.simulation.charging import find_charging_stops
 
 CHARGER_W = 11_000.0
 STOP_S = 300.0
@@ -47,10 +47,9 @@ def test_a_charging_standstill_is_found_and_nothing_else():
     glitch = charged.index[(charged["drive"] == "drive_000") & (charged["vehicle_speed_kmh"] == 0)
                            & (charged["time_s"] > 100.0)][:30]
     charged.loc[glitch, "battery_power_w"] = -2_000.0
-    mask = charging_mask(charged, {})
+    mask, summary = find_charging_stops(charged, {})
     moving_regen = (charged["vehicle_speed_kmh"] > 5.0) & (charged["battery_power_w"] < -1000.0)
     assert moving_regen.any() and not mask[moving_regen.to_numpy()].any()
-    summary = charging_summary(charged, mask)
     assert list(summary.index) == ["drive_001"]
     row = summary.loc["drive_001"]
     # the whole standstill is left out: the stop at the charger and the drive's own stop
@@ -58,7 +57,8 @@ def test_a_charging_standstill_is_found_and_nothing_else():
     aux_kwh = charged.loc[mask, "aux_power_w"].mean() * row["charging_s"] / 3.6e6
     assert row["charging_kwh"] == pytest.approx(CHARGER_W * STOP_S / 3.6e6 - aux_kwh, rel=0.02)
     assert row["charging_max_kw"] == pytest.approx(CHARGER_W / 1000.0 - 0.3, abs=0.4)
-    assert not charging_mask(charged, {"enabled": False}).any()
+    off_mask, off_summary = find_charging_stops(charged, {"enabled": False})
+    assert not off_mask.any() and off_summary.empty
 
 
 def test_a_charging_stop_is_left_out_of_the_replayed_energy(simulation_params, replay_params):
@@ -83,4 +83,4 @@ def test_a_charging_stop_is_left_out_of_the_replayed_energy(simulation_params, r
                                  {"min_power_kw": 1.0}])
 def test_a_bad_charging_rule_names_the_parameter(bad):
     with pytest.raises(ValueError, match="replay.charging"):
-        charging_mask(synthetic_primary(1), bad)
+        find_charging_stops(synthetic_primary(1), bad)

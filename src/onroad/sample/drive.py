@@ -198,13 +198,14 @@ def charging_power_w(t_s: np.ndarray, segments: list[dict]) -> np.ndarray:
 
 
 def _electrical(out: dict, motor, battery, preset: dict, draws: dict, rng: np.random.Generator,
-                dt_s: float, segments: list[dict] | None = None) -> dict[str, np.ndarray]:
+                dt_s: float, segments: list[dict] | None = None, coupled: bool = False
+                ) -> dict[str, np.ndarray]:
     """Motor electrical power, auxiliaries (heating, cooling), a charger's power at a charging
-    stop and the battery's answer."""
+    stop and the battery's answer (``coupled``: the motor stays coupled in neutral)."""
     w, torque, neutral = out["w"], out["torque"], out["neutral"]
     # in neutral the inverter stops switching once the motor is decoupled and spun down, or at
     # once where the motor stays coupled (zero torque, no current: standby only)
-    off = neutral & ((w < 1.0) | bool(preset["vehicle"].get("motor_coupled_in_neutral", False)))
+    off = neutral & ((w < 1.0) | coupled)
     p_el = np.where(off, motor.standby_w, motor.electrical_power_w(w, torque))
     aux, heating, cooling = _aux_power(rng, out["t"], dt_s, preset, draws)
     charge = charging_power_w(out["t"], segments or [])
@@ -266,7 +267,8 @@ def simulate_drive(preset: dict, name: str, spec: dict, start_unix_s: float,
     sim = DriveSimulator(veh, motor, road, mode, strategy.modes.get(mode), suspension,
                          strategy.interruption_s, tables, rng, dt_s)
     out = sim.run(phases)
-    electrical = _electrical(out, motor, battery, preset, draws, rng, dt_s, sim.segments)
+    electrical = _electrical(out, motor, battery, preset, draws, rng, dt_s, sim.segments,
+                             coupled=veh.motor_coupled_in_neutral)
     idx, lat, lon, alt = _position(road, out, preset["origin"])
     traces = _trace_table(out, road, idx, electrical, lat, lon, alt)
     for e in sim.shift_events:

@@ -25,8 +25,8 @@ import pandas as pd
 from onroad.simulation.powertrain import J_PER_KWH
 
 CHARGING_COLUMNS = ("charging_s", "charging_kwh", "charging_max_kw")
-"""Per drive: time of the standstills left out (those with a charger), s; energy the battery took there, kWh (> 0);
-the largest charging power, kW (> 0)."""
+"""Per drive: time of the standstills left out (those with a charger), s; energy the battery
+took there, kWh (> 0); the largest charging power, kW (> 0)."""
 
 
 @dataclass(frozen=True)
@@ -71,42 +71,40 @@ def _sample_dt_s(drive: np.ndarray, t: np.ndarray) -> np.ndarray:
     return np.nan_to_num(dt, nan=0.0)
 
 
-def charging_mask(primary: pd.DataFrame, params: Mapping[str, Any] | None = None) -> np.ndarray:
-    """Per row of ``primary``: True on every sample of a standstill that is a charging stop
-    (module docstring; ``params``: conf ``replay.charging``, :class:`ChargingRule`). A sample
-    without speed ends a standstill."""
+def find_charging_stops(primary: pd.DataFrame, params: Mapping[str, Any] | None = None
+                        ) -> tuple[np.ndarray, pd.DataFrame]:
+    """The charging stops of ``primary`` (module docstring; ``params``: conf
+    ``replay.charging``, :class:`ChargingRule`), in one pass over the table sorted by drive and
+    time. A sample without speed ends a standstill.
+
+    Returns:
+        (per row of ``primary``: True on every sample of a standstill that is a charging stop;
+        per drive with such a stop, index ``drive``: :data:`CHARGING_COLUMNS`).
+    """
     rule = ChargingRule.from_params(params)
     n = len(primary)
+    none = pd.DataFrame(columns=list(CHARGING_COLUMNS), index=pd.Index([], name="drive"))
     if not rule.enabled or n == 0 or "battery_power_w" not in primary:
-        return np.zeros(n, dtype=bool)
-    order = np.lexsort((primary["time_s"].to_numpy(float), primary["drive"].astype(str).to_numpy()))
-    drive = primary["drive"].astype(str).to_numpy()[order]
-    t = primary["time_s"].to_numpy(float)[order]
+        return np.zeros(n, dtype=bool), none
+    drive_all = primary["drive"].astype(str).to_numpy()
+    order = np.lexsort((primary["time_s"].to_numpy(float), drive_all))
+    drive = drive_all[order]
+    dt = _sample_dt_s(drive, primary["time_s"].to_numpy(float)[order])
     v = primary["vehicle_speed_kmh"].to_numpy(float)[order]
     p = primary["battery_power_w"].to_numpy(float)[order]
     still = np.isfinite(v) & (v <= rule.max_speed_kmh)
     new_run = np.concatenate(([True], (drive[1:] != drive[:-1]) | (still[1:] != still[:-1])))
     run = np.cumsum(new_run)
-    charging_s = np.bincount(run, weights=_sample_dt_s(drive, t) * (still & (p < -rule.min_power_w)))
+    charging_s = np.bincount(run, weights=dt * (still & (p < -rule.min_power_w)))
     stop = still & (charging_s[run] >= max(rule.min_duration_s, 1e-9))
-    out = np.zeros(n, dtype=bool)
-    out[order] = stop
-    return out
+    mask = np.zeros(n, dtype=bool)
+    mask[order] = stop
+    if not stop.any():
+        return mask, none
+    p_w = np.nan_to_num(p[stop])
+    g = pd.DataFrame({"drive": drive[stop], "dt": dt[stop], "p": p_w,
+                      "e": -p_w * dt[stop] / J_PER_KWH}).groupby("drive")
+    summary = pd.DataFrame({"charging_s": g["dt"].sum(), "charging_kwh": g["e"].sum(),
+                            "charging_max_kw": -g["p"].min() / 1000.0})
+    return mask, summary[list(CHARGING_COLUMNS)]
 
-
-def charging_summary(primary: pd.DataFrame, mask: np.ndarray) -> pd.DataFrame:
-    """Per drive with a charging stop (index ``drive``): :data:`CHARGING_COLUMNS` over the
-    samples of ``mask`` (:func:`charging_mask`)."""
-    cols = list(CHARGING_COLUMNS)
-    if not np.any(mask):
-        return pd.DataFrame(columns=cols, index=pd.Index([], name="drive"))
-    order = np.lexsort((primary["time_s"].to_numpy(float), primary["drive"].astype(str).to_numpy()))
-    drive = primary["drive"].astype(str).to_numpy()[order]
-    dt = _sample_dt_s(drive, primary["time_s"].to_numpy(float)[order])
-    p = np.nan_to_num(primary["battery_power_w"].to_numpy(float)[order])
-    m = np.asarray(mask, dtype=bool)[order]
-    frame = pd.DataFrame({"drive": drive[m], "dt": dt[m], "p": p[m],
-                          "e": -p[m] * dt[m] / J_PER_KWH})
-    g = frame.groupby("drive")
-    return pd.DataFrame({"charging_s": g["dt"].sum(), "charging_kwh": g["e"].sum(),
-                         "charging_max_kw": -g["p"].min() / 1000.0})[cols]

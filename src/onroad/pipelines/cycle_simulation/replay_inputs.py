@@ -12,7 +12,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from onroad.simulation.charging import charging_mask, charging_summary
+from onroad.simulation.charging import find_charging_stops
 
 log = logging.getLogger(__name__)
 
@@ -22,8 +22,7 @@ def without_charging_stops(drives_primary: pd.DataFrame, params: Mapping[str, An
     """``drives_primary`` with its charging stops (:mod:`onroad.simulation.charging`, conf
     ``replay.charging``) left out of the replay as a gap is, and the per-drive summary of what
     was left out (a warning names each drive)."""
-    mask = charging_mask(drives_primary, params)
-    charged = charging_summary(drives_primary, mask)
+    mask, charged = find_charging_stops(drives_primary, params)
     for drive, row in charged.iterrows():
         log.warning("replay: drive %s charged at standstill for %.0f s (%.2f kWh into the battery, "
                     "up to %.1f kW): that standstill is left out of its measured and simulated "
