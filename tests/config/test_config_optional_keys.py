@@ -20,6 +20,7 @@ OPTIONAL = {
     "test_mass_before_kg": 2440.0, "test_mass_after_kg": 2425.0, "can_speed_latency_s": 0.045,
     "max_regen_power_kw": 265.0, "levelling_switch_speed_kmh": 150.0,
     "gearbox_efficiency": 0.975, "gearbox_drag_nm": 1.2, "yaw_drag_per_rad2": 3.5,
+    "unlogged_auxiliary_power_w": 350.0,
 }
 
 
@@ -45,6 +46,9 @@ def test_defaults_are_listed_with_what_they_mean():
     assert "estimated from the campaign" in used["gearbox_efficiency"]
     assert v["yaw_drag_per_rad2"] is None and "ASSUMED" in used["yaw_drag_per_rad2"]
     assert "estimated from the campaign" in used["gearbox_drag_nm"]
+    assert v["unlogged_auxiliary_power_w"] is None
+    assert used["unlogged_auxiliary_power_w"].startswith("0 W: not in vehicle.yml")
+    assert "12 V" in used["unlogged_auxiliary_power_w"]
     assert "2432 kg" in used["test_mass_before_kg"] and "GTR 15" in used["test_mass_after_kg"]
     assert "WLTP allowance" in used["rotating_mass_kg"] and "driven_axles" in used
     # an explicit null is a default too, and says so
@@ -65,6 +69,8 @@ def test_defaults_are_listed_with_what_they_mean():
     ("max_regen_power_kw", -50.0, "greater than 0"),
     ("test_mass_before_kg", 0.0, "greater than 0"),
     ("levelling_switch_speed_kmh", "fast", "valid number"),
+    ("unlogged_auxiliary_power_w", -350.0, "greater than or equal to 0"),
+    ("unlogged_auxiliary_power_w", 350e3, "less than or equal to 20000"),
 ])
 def test_bad_optional_values_are_refused_naming_the_key(key, value, says):
     with pytest.raises(ConfigError) as info:

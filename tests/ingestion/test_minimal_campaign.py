@@ -55,3 +55,24 @@ def test_absent_optional_parts(minimal):
     ref = minimal.load("campaign_reference")
     assert ref == {"road_load": {}, "efficiency": {}, "shift_strategy": None}
     assert minimal.load("vehicle")["rotating_mass_effective_kg"] == 55.0
+
+
+def test_vehicle_yml_states_a_load_the_logged_auxiliaries_leave_out(tmp_path):
+    """``unlogged_auxiliary_power_w`` is added to the logged auxiliary power of every sample
+    (W, not kW: the decoded column is in W), and the vehicle dict lists no default for it."""
+    from ingestion_testlib import run_nodes
+
+    root = tmp_path / "camp"
+    (root / "decoded").mkdir(parents=True)
+    (root / "vehicle.yml").write_text(yaml.safe_dump({**VEHICLE, "gear_ratios": [RATIO]}))
+    t = 1.7e9 + np.arange(0.0, 60.0, 0.1)
+    pd.DataFrame({"time": t, "vehicle_speed": 50.0, "rear_motor_torque": 50.0,
+                  "hv_battery_current": 30.0, "hv_battery_voltage": 400.0,
+                  "dcdc_power_hv": 1200.0}).to_csv(root / "decoded" / "trip.csv", index=False)
+    plain = run_nodes(root)
+    given = run_nodes(root, vehicle_extra={"unlogged_auxiliary_power_w": 350.0})
+    assert plain["drives_primary"]["aux_power_w"].to_numpy() == pytest.approx(1200.0)
+    assert given["drives_primary"]["aux_power_w"].to_numpy() == pytest.approx(1550.0)
+    assert "unlogged_auxiliary_power_w" in plain["vehicle"]["defaults_used"]
+    assert "unlogged_auxiliary_power_w" not in given["vehicle"]["defaults_used"]
+    assert given["drives_primary"]["battery_power_w"].to_numpy() == pytest.approx(12000.0)

@@ -51,6 +51,12 @@ class VehicleSpec(BaseModel):
         yaw_drag_per_rad2: drag rise with the yaw angle β of the relative air,
             ``c_d(β) = c_d0·(1 + k·β²)``, 1/rad², >= 0 (a wind-tunnel yaw sweep); ``None`` = the
             road-load conf's ASSUMED value (``reference_conditions.yaw_drag_per_rad2``).
+        unlogged_auxiliary_power_w: mean auxiliary load on the HV bus that the logged
+            ``dcdc_power_hv`` leaves out, W, >= 0 - typically the 12 V DC/DC converter's load
+            when a logger export sums only heating and air conditioning into it. Added to the
+            logged auxiliary power wherever that is logged; ``None``/absent = 0 W (ASSUMED: the
+            logged signal holds every auxiliary load; a load it leaves out is counted as
+            drive-unit loss by the efficiency map).
     """
 
     model_config = ConfigDict(extra="allow", frozen=True)
@@ -74,6 +80,7 @@ class VehicleSpec(BaseModel):
     gearbox_efficiency: float | None = Field(default=None, gt=0.0, le=1.0)
     gearbox_drag_nm: float | None = Field(default=None, ge=0.0)
     yaw_drag_per_rad2: float | None = Field(default=None, ge=0.0, le=50.0)
+    unlogged_auxiliary_power_w: float | None = Field(default=None, ge=0.0, le=20000.0)
 
     @field_validator("gear_ratios", mode="before")
     @classmethod
@@ -142,6 +149,12 @@ class VehicleSpec(BaseModel):
         if "yaw_drag_per_rad2" not in given:
             out["yaw_drag_per_rad2"] = (f"null: {why('yaw_drag_per_rad2')}; the crosswind drag "
                                         "rise uses the road-load conf's ASSUMED yaw sensitivity")
+        if "unlogged_auxiliary_power_w" not in given:
+            out["unlogged_auxiliary_power_w"] = (
+                f"0 W: {why('unlogged_auxiliary_power_w')}; the logged dcdc_power_hv is taken to "
+                "hold every auxiliary load (a load it leaves out, such as the 12 V DC/DC load of "
+                "an export with only heating and air conditioning, counts as drive-unit loss in "
+                "the efficiency map)")
         return out
 
     def to_dict(self) -> dict[str, Any]:

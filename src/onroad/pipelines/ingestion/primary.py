@@ -114,6 +114,8 @@ def derive_columns(frame: pd.DataFrame, vehicle: Mapping[str, Any],
     * ``acceleration_mps2`` = d(v)/dt (km/h -> m/s^2) with ``acceleration_spec``;
     * ``motor_speed_radps``, ``mechanical_power_w`` = T * omega (W, positive when driving),
       ``battery_power_w`` = U * I (W, positive when discharging);
+    * ``aux_power_w`` + vehicle.yml's ``unlogged_auxiliary_power_w`` where the auxiliary power
+      is logged (:func:`with_unlogged_auxiliary_load`);
     * ``steering_angle_centred_deg`` = angle - ``steering_offset_deg``, smoothed over
       ``steering_smoothing_s`` (:func:`~onroad.pipelines.ingestion.steering.centred_steering`;
       NaN when the angle is not logged or the offset is unknown).
@@ -146,6 +148,8 @@ def derive_columns(frame: pd.DataFrame, vehicle: Mapping[str, Any],
     out["mechanical_power_w"] = out["motor_torque_nm"].to_numpy(dtype=float) * radps
     out["battery_power_w"] = (out["battery_voltage_v"].to_numpy(dtype=float)
                               * out["battery_current_a"].to_numpy(dtype=float))
+    out["aux_power_w"] = with_unlogged_auxiliary_load(
+        out["aux_power_w"].to_numpy(dtype=float), vehicle.get("unlogged_auxiliary_power_w"))
     out["steering_angle_centred_deg"] = centred_steering(
         out["steering_wheel_angle_deg"].to_numpy(dtype=float), steering_offset_deg,
         steering_smoothing_s)
@@ -161,6 +165,15 @@ def derive_columns(frame: pd.DataFrame, vehicle: Mapping[str, Any],
             else:
                 out.loc[gap, col] = np.nan
     return out[list(PRIMARY_COLUMNS)], derived
+
+
+def with_unlogged_auxiliary_load(aux_power_w: np.ndarray, unlogged_w: float | None
+                                 ) -> np.ndarray:
+    """The auxiliary power drawn from the HV bus, W: the logged one plus the mean load it leaves
+    out (vehicle.yml ``unlogged_auxiliary_power_w``, W; ``None`` = 0). Samples where the
+    auxiliary power is not logged (NaN) stay NaN: the consumers treat those as not logged."""
+    aux = np.asarray(aux_power_w, dtype=float)
+    return aux + float(unlogged_w) if unlogged_w else aux.copy()
 
 
 def empty_primary() -> pd.DataFrame:

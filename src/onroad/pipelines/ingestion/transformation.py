@@ -96,7 +96,8 @@ def derive_signals(drives_resampled: pd.DataFrame, vehicle: dict[str, Any],
                    ) -> tuple[pd.DataFrame, pd.DataFrame]:
     """The primary table: drives.yml fills what a recording lacks (enumerations, ambient
     temperature and pressure), then the derived signals (acceleration, motor angular speed,
-    mechanical and battery power, gear ratio in use, the centred steering angle; a single-speed
+    mechanical and battery power, gear ratio in use, the centred steering angle, the auxiliary
+    power with vehicle.yml's ``unlogged_auxiliary_power_w``; a single-speed
     vehicle without gear/motor-speed signals gets gear 1 and a motor speed from speed, ratio and
     wheel radius).
 
@@ -105,6 +106,9 @@ def derive_signals(drives_resampled: pd.DataFrame, vehicle: dict[str, Any],
         :data:`DERIVE_LOG_COLUMNS`).
     """
     p = params_block(DeriveParams, params, "derive")
+    if vehicle.get("unlogged_auxiliary_power_w"):
+        log.info("vehicle.yml unlogged_auxiliary_power_w: %.0f W added to the logged auxiliary "
+                 "power of every drive", float(vehicle["unlogged_auxiliary_power_w"]))
     parts = {str(d): f for d, f in drives_resampled.groupby("drive", sort=True, observed=True)}
     offsets = _steering_offsets(parts, p.steering)
     frames, rows = [], []
