@@ -76,3 +76,22 @@ def test_vehicle_yml_states_a_load_the_logged_auxiliaries_leave_out(tmp_path):
     assert "unlogged_auxiliary_power_w" in plain["vehicle"]["defaults_used"]
     assert "unlogged_auxiliary_power_w" not in given["vehicle"]["defaults_used"]
     assert given["drives_primary"]["battery_power_w"].to_numpy() == pytest.approx(12000.0)
+
+
+def test_an_unlogged_load_without_logged_auxiliaries_is_warned_of(tmp_path, caplog):
+    """Nothing to add it to: the auxiliary power stays not logged (NaN), and a warning says the
+    key has no effect and what to do."""
+    from ingestion_testlib import run_nodes
+
+    root = tmp_path / "camp"
+    (root / "decoded").mkdir(parents=True)
+    (root / "vehicle.yml").write_text(yaml.safe_dump({**VEHICLE, "gear_ratios": [RATIO]}))
+    t = 1.7e9 + np.arange(0.0, 30.0, 0.1)
+    pd.DataFrame({"time": t, "vehicle_speed": 50.0, "rear_motor_torque": 50.0,
+                  "hv_battery_current": 30.0, "hv_battery_voltage": 400.0}).to_csv(
+        root / "decoded" / "trip.csv", index=False)
+    with caplog.at_level("WARNING"):
+        out = run_nodes(root, vehicle_extra={"unlogged_auxiliary_power_w": 350.0})
+    assert out["drives_primary"]["aux_power_w"].isna().all()
+    assert any("unlogged_auxiliary_power_w" in r.getMessage() and "no effect" in r.getMessage()
+               for r in caplog.records)

@@ -130,6 +130,10 @@ def derive_signals(drives_resampled: pd.DataFrame, vehicle: dict[str, Any],
                      "steering_offset_deg": offset, "steering_offset_source": offset_source})
         frames.append(frame)
     primary = pd.concat(frames, ignore_index=True) if frames else empty_primary()
+    if vehicle.get("unlogged_auxiliary_power_w") and not primary["aux_power_w"].notna().any():
+        log.warning("vehicle.yml unlogged_auxiliary_power_w is set, but no drive logs "
+                    "dcdc_power_hv, so it has no effect: map dcdc_power_hv in signal_map.yml or "
+                    "columns.yml, or remove the key")
     return primary[list(PRIMARY_COLUMNS)], pd.DataFrame(rows, columns=list(DERIVE_LOG_COLUMNS))
 
 
