@@ -149,7 +149,9 @@ cycle_simulation:
       above_observed_decel: campaign_force  # braking harder than the drives did at that speed: the
                                   # share seen there, up to the hardest regeneration (force) seen at
                                   # any speed; the friction brakes take the rest (series blending
-                                  # above its threshold) | constant_force (the force of that speed's
+                                  # above its threshold) | row_force (up to the largest force seen at
+                                  # that deceleration: for a vehicle whose regeneration falls with
+                                  # harder braking) | constant_force (the force of that speed's
                                   # hardest braking) | constant_share (the share seen there, a force
                                   # growing with the deceleration: capacity never observed)
     recuperation:                 # each drive's lift-off recuperation, read from its own log

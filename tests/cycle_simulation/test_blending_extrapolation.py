@@ -95,3 +95,54 @@ def test_town_braking_harder_than_the_fold_keeps_the_campaigns_regenerated_force
     per_speed = estimate_blend([rows], {**OPTIONS, "above_observed_decel": "constant_force"})
     low = truth - float(per_speed.share_at(np.array([decel_mps2]), v)[0])
     assert low > (0.3 if decel_mps2 < 3.0 else 0.1)
+
+
+def _fading_share(decel_mps2):
+    """A controller that regenerates everything up to 2 m/s^2 and hands ever more of a harder
+    braking to the friction brakes (the regenerated deceleration falls from 2 m/s^2 at 2 m/s^2
+    to 0.7 m/s^2 at 3.5 m/s^2 and stays there)."""
+    b = np.asarray(decel_mps2, dtype=float)
+    regen = np.where(b <= 2.0, b, np.maximum(0.7, 2.0 - (b - 2.0) * 1.3 / 1.5))
+    return regen / b
+
+
+def _fading_rows(rng: np.random.Generator, n: int = 4000) -> pd.DataFrame:
+    """Hard braking (up to 3.75 m/s^2) only at 70-120 km/h; in town (25-50 km/h) at most 1 m/s^2."""
+    rows = []
+    for share_of_n, max_b, speeds in ((0.5, 3.75, (70.0, 120.0)), (0.5, 1.0, (25.0, 50.0))):
+        m = int(n * share_of_n)
+        b = rng.uniform(0.2, max_b, m)
+        v = rng.uniform(*speeds, m)
+        demand = -80.0 * b
+        rows.append(pd.DataFrame({
+            "decel_mps2": b, "speed_kmh": v, "demand_torque_nm": demand,
+            "logged_torque_nm": demand * _fading_share(b) * (1.0 + rng.normal(0.0, 0.02, m)),
+            "motor_speed_radps": v * 8.0, "dt_s": 1.0}))
+    return pd.concat(rows, ignore_index=True)[list(BLEND_COLUMNS)]
+
+
+@pytest.mark.parametrize("decel_mps2", [2.75, 3.25])
+def test_town_braking_harder_than_observed_follows_the_force_seen_at_that_deceleration(decel_mps2):
+    """``row_force`` takes a town cell above its column's hardest braking up to the largest force
+    the campaign regenerated at that deceleration (at another speed): within 0.06 of a controller whose
+    regenerated force falls with harder braking. ``campaign_force`` keeps the largest force seen
+    at any deceleration and claims 0.15 or more of the demand that the friction brakes took."""
+    rows = _fading_rows(np.random.default_rng(8))
+    v, b = np.array([37.5]), np.array([decel_mps2])
+    truth = float(_fading_share(decel_mps2))
+    row = estimate_blend([rows], {**OPTIONS, "above_observed_decel": "row_force"})
+    assert abs(float(row.share_at(b, v)[0]) - truth) < 0.06
+    cap = estimate_blend([rows], {**OPTIONS, "above_observed_decel": "campaign_force"})
+    assert float(cap.share_at(b, v)[0]) - truth > 0.15
+
+
+@pytest.mark.parametrize("decel_mps2", [1.75, 2.25, 3.25, 4.5])
+def test_row_force_holds_a_series_blending_controller(decel_mps2):
+    """On the series-blending controller (a constant force above the threshold) ``row_force``
+    recovers the share as ``campaign_force`` does: in town above the fold's gentle braking, and
+    above the hardest braking of the campaign."""
+    rows = _gentle_in_town_rows(np.random.default_rng(6))
+    blend = estimate_blend([rows], {**OPTIONS, "above_observed_decel": "row_force"})
+    for v in (37.5, 90.0):
+        got = float(blend.share_at(np.array([decel_mps2]), np.array([v]))[0])
+        assert abs(got - float(_true_share(decel_mps2))) < 0.06

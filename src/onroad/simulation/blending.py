@@ -159,6 +159,9 @@ def estimate_blend(frames: Sequence[pd.DataFrame], options: Mapping[str, Any] | 
       its threshold, so the estimate claims no regeneration capacity it has not seen; and a
       town column whose drives only braked gently is not taken for the motor's limit (its
       force does not shrink with the speed; the power limit is applied apart, in the simulation).
+    * ``row_force`` keeps that cell's share up to the largest regenerated deceleration seen at
+      the same deceleration (any speed; beyond the hardest braking seen, that row's force):
+      for a controller that hands ever more of a harder braking to the friction brakes.
     * ``constant_force`` keeps the regenerated force of the column's own hardest braking,
       ``s(b) = s_max b_max / b`` (the fill before; each speed on its own).
     * ``constant_share`` keeps the share (the regenerated force grows with the deceleration).
@@ -203,7 +206,7 @@ def estimate_blend(frames: Sequence[pd.DataFrame], options: Mapping[str, Any] | 
     return RegenBlend(centres_b, centres_v, share, n, source)
 
 
-ABOVE_OBSERVED = ("campaign_force", "constant_force", "constant_share")
+ABOVE_OBSERVED = ("campaign_force", "row_force", "constant_force", "constant_share")
 """``replay.blending.above_observed_decel``: the regenerated share at decelerations harder than
 any the drives showed at that speed (see :func:`estimate_blend`)."""
 
@@ -214,8 +217,9 @@ def _fill_cells(share: np.ndarray, decel_mps2: np.ndarray, above: str) -> np.nda
     deceleration axis; above the column's highest populated cell as ``above`` says
     (:data:`ABOVE_OBSERVED`): ``constant_force`` that cell's regenerated force
     (``s_max b_max / b``), ``campaign_force`` that cell's share up to the largest regenerated
-    deceleration of any populated cell (``min(s_max, max(s b) / b)``), ``constant_share`` that
-    cell's share. Then columns without any data from the nearest populated column."""
+    deceleration of any populated cell (``min(s_max, max(s b) / b)``), ``row_force`` the same
+    with the largest of the cell's own deceleration row (:func:`_row_force`),
+    ``constant_share`` that cell's share. Then columns without any data from the nearest populated column."""
     out = share.copy()
     regen_decel = share * decel_mps2[:, None]  # the regenerated deceleration per cell, m/s^2
     cap = float(np.nanmax(regen_decel)) if np.isfinite(regen_decel).any() else 0.0
@@ -230,6 +234,10 @@ def _fill_cells(share: np.ndarray, decel_mps2: np.ndarray, above: str) -> np.nda
                 filled[top + 1:] = col[top] * decel_mps2[top] / decel_mps2[top + 1:]
             elif above == "campaign_force":
                 filled[top + 1:] = np.minimum(col[top], cap / decel_mps2[top + 1:])
+            elif above == "row_force":
+                rows = np.arange(top + 1, col.size)
+                filled[top + 1:] = np.minimum(col[top], _row_force(regen_decel, rows)
+                                              / decel_mps2[top + 1:])
             out[:, j] = filled
     have = np.flatnonzero(np.isfinite(out[0]))
     if have.size == 0:
@@ -237,6 +245,23 @@ def _fill_cells(share: np.ndarray, decel_mps2: np.ndarray, above: str) -> np.nda
     for j in range(out.shape[1]):
         if not np.isfinite(out[0, j]):
             out[:, j] = out[:, have[np.abs(have - j).argmin()]]
+    return out
+
+
+def _row_force(regen_decel: np.ndarray, rows: np.ndarray) -> np.ndarray:
+    """The regenerated deceleration (m/s^2) the campaign showed at the deceleration cells
+    ``rows``: per row, the largest of its speed cells with data (at the speeds where neither
+    the fade nor the power limit held it back); a row without data takes the hardest row with
+    data below it (the force of the hardest braking seen, held beyond it); the largest of the
+    campaign when there is none."""
+    observed = np.isfinite(regen_decel)
+    with_data = np.flatnonzero(observed.any(axis=1))
+    cap = float(np.nanmax(regen_decel)) if with_data.size else 0.0
+    out = np.full(rows.size, cap)
+    for n, i in enumerate(rows):
+        below = with_data[with_data <= i]
+        if below.size:
+            out[n] = float(np.nanmax(regen_decel[below[-1]]))
     return out
 
 
