@@ -18,6 +18,7 @@ Benchmark helper (Kedro-aware); the plain scoring lives in :mod:`onroad.sample.s
 from __future__ import annotations
 
 import math
+import os
 from contextlib import contextmanager
 from pathlib import Path
 
@@ -34,6 +35,8 @@ def project_context(project: Path, campaign: Path):
     from kedro.framework.session import KedroSession
     from kedro.framework.startup import bootstrap_project
 
+    os.environ.setdefault("KEDRO_DISABLE_TELEMETRY", "true")  # an in-process benchmark session
+    os.environ.setdefault("DO_NOT_TRACK", "1")                # sends nothing anywhere
     bootstrap_project(project)
     with KedroSession.create(project_path=project,
                              runtime_params={"raw_dir": str(campaign)}) as session:
