@@ -124,9 +124,10 @@ def _fading_rows(rng: np.random.Generator, n: int = 4000) -> pd.DataFrame:
 @pytest.mark.parametrize("decel_mps2", [2.75, 3.25])
 def test_town_braking_harder_than_observed_follows_the_force_seen_at_that_deceleration(decel_mps2):
     """``row_force`` takes a town cell above its column's hardest braking up to the largest force
-    the campaign regenerated at that deceleration (at another speed): within 0.06 of a controller whose
-    regenerated force falls with harder braking. ``campaign_force`` keeps the largest force seen
-    at any deceleration and claims 0.15 or more of the demand that the friction brakes took."""
+    the campaign regenerated at that deceleration (at another speed): within 0.06 of a
+    controller whose regenerated force falls with harder braking. ``campaign_force`` keeps the
+    largest force seen at any deceleration and claims 0.15 or more of the demand that the
+    friction brakes took."""
     rows = _fading_rows(np.random.default_rng(8))
     v, b = np.array([37.5]), np.array([decel_mps2])
     truth = float(_fading_share(decel_mps2))

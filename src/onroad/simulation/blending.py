@@ -219,7 +219,8 @@ def _fill_cells(share: np.ndarray, decel_mps2: np.ndarray, above: str) -> np.nda
     (``s_max b_max / b``), ``campaign_force`` that cell's share up to the largest regenerated
     deceleration of any populated cell (``min(s_max, max(s b) / b)``), ``row_force`` the same
     with the largest of the cell's own deceleration row (:func:`_row_force`),
-    ``constant_share`` that cell's share. Then columns without any data from the nearest populated column."""
+    ``constant_share`` that cell's share. Then columns without any data from the nearest
+    populated column."""
     out = share.copy()
     regen_decel = share * decel_mps2[:, None]  # the regenerated deceleration per cell, m/s^2
     cap = float(np.nanmax(regen_decel)) if np.isfinite(regen_decel).any() else 0.0
