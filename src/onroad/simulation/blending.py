@@ -224,6 +224,7 @@ def _fill_cells(share: np.ndarray, decel_mps2: np.ndarray, above: str) -> np.nda
     out = share.copy()
     regen_decel = share * decel_mps2[:, None]  # the regenerated deceleration per cell, m/s^2
     cap = float(np.nanmax(regen_decel)) if np.isfinite(regen_decel).any() else 0.0
+    row_force = _row_force(regen_decel, cap) if above == "row_force" else None
     for j in range(out.shape[1]):
         col = out[:, j]
         have = np.flatnonzero(np.isfinite(col))
@@ -236,9 +237,7 @@ def _fill_cells(share: np.ndarray, decel_mps2: np.ndarray, above: str) -> np.nda
             elif above == "campaign_force":
                 filled[top + 1:] = np.minimum(col[top], cap / decel_mps2[top + 1:])
             elif above == "row_force":
-                rows = np.arange(top + 1, col.size)
-                filled[top + 1:] = np.minimum(col[top], _row_force(regen_decel, rows)
-                                              / decel_mps2[top + 1:])
+                filled[top + 1:] = np.minimum(col[top], row_force[top + 1:] / decel_mps2[top + 1:])
             out[:, j] = filled
     have = np.flatnonzero(np.isfinite(out[0]))
     if have.size == 0:
@@ -249,21 +248,17 @@ def _fill_cells(share: np.ndarray, decel_mps2: np.ndarray, above: str) -> np.nda
     return out
 
 
-def _row_force(regen_decel: np.ndarray, rows: np.ndarray) -> np.ndarray:
-    """The regenerated deceleration (m/s^2) the campaign showed at the deceleration cells
-    ``rows``: per row, the largest of its speed cells with data (at the speeds where neither
-    the fade nor the power limit held it back); a row without data takes the hardest row with
-    data below it (the force of the hardest braking seen, held beyond it); the largest of the
-    campaign when there is none."""
-    observed = np.isfinite(regen_decel)
-    with_data = np.flatnonzero(observed.any(axis=1))
-    cap = float(np.nanmax(regen_decel)) if with_data.size else 0.0
-    out = np.full(rows.size, cap)
-    for n, i in enumerate(rows):
-        below = with_data[with_data <= i]
-        if below.size:
-            out[n] = float(np.nanmax(regen_decel[below[-1]]))
-    return out
+def _row_force(regen_decel: np.ndarray, cap: float) -> np.ndarray:
+    """Per deceleration row, the regenerated deceleration (m/s^2) the campaign showed there:
+    the largest of the row's speed cells with data (at the speeds where neither the fade nor
+    the power limit held it back); a row without data takes the hardest row with data below it
+    (the force of the hardest braking seen, held beyond it); ``cap`` (the campaign's largest)
+    when there is none."""
+    row_max = np.full(regen_decel.shape[0], np.nan)
+    with_data = np.isfinite(regen_decel).any(axis=1)
+    row_max[with_data] = np.nanmax(regen_decel[with_data], axis=1)
+    held = pd.Series(row_max).ffill().to_numpy()
+    return np.where(np.isfinite(held), held, cap)
 
 
 def liftoff_force_n(logged_wheel_force_n: np.ndarray, eligible: np.ndarray,

@@ -106,9 +106,6 @@ def derive_signals(drives_resampled: pd.DataFrame, vehicle: dict[str, Any],
         :data:`DERIVE_LOG_COLUMNS`).
     """
     p = params_block(DeriveParams, params, "derive")
-    if vehicle.get("unlogged_auxiliary_power_w"):
-        log.info("vehicle.yml unlogged_auxiliary_power_w: %.0f W added to the logged auxiliary "
-                 "power of every drive", float(vehicle["unlogged_auxiliary_power_w"]))
     parts = {str(d): f for d, f in drives_resampled.groupby("drive", sort=True, observed=True)}
     offsets = _steering_offsets(parts, p.steering)
     frames, rows = [], []
@@ -130,7 +127,11 @@ def derive_signals(drives_resampled: pd.DataFrame, vehicle: dict[str, Any],
                      "steering_offset_deg": offset, "steering_offset_source": offset_source})
         frames.append(frame)
     primary = pd.concat(frames, ignore_index=True) if frames else empty_primary()
-    if vehicle.get("unlogged_auxiliary_power_w") and not primary["aux_power_w"].notna().any():
+    unlogged_w = vehicle.get("unlogged_auxiliary_power_w")
+    if unlogged_w and primary["aux_power_w"].notna().any():
+        log.info("vehicle.yml unlogged_auxiliary_power_w: %.0f W added to the logged auxiliary "
+                 "power of every drive", float(unlogged_w))
+    elif unlogged_w:
         log.warning("vehicle.yml unlogged_auxiliary_power_w is set, but no drive logs "
                     "dcdc_power_hv, so it has no effect: map dcdc_power_hv in signal_map.yml or "
                     "columns.yml, or remove the key")
