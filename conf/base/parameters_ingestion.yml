@@ -35,3 +35,19 @@ ingestion:
       smoothing_s: 0.5         # centred moving average of the centred angle (s)
       scope: campaign          # campaign: one zero for the sensor (median of the drives') | drive
       max_drive_deviation_deg: 1.0  # campaign scope: a drive this far off keeps its own (re-zeroed sensor), deg
+    # the logged signals against each other (docs/ingestion.md "Unit checks"): the CAN speed vs
+    # the speed from motor speed, gear ratio and wheel radius and vs the GNSS speed; the torque's
+    # and the battery power's sign while speeding up, the battery power's size; the ambient
+    # signals' range. A named mix-up (mph, m/s, knots, rad/s, an inverted sign, hPa, kelvin)
+    # removes what it invalidates: a CAN speed the drive, else that signal.
+    unit_checks:
+      enabled: true
+      min_speed_kmh: 20.0      # samples of the speed ratios: either speed above this, km/h
+      min_samples: 100         # fewer qualifying 10 Hz samples: not checked
+      consistent_within: 0.10  # |ratio - 1| up to this is consistent (tyre radius, speedometer, slip)
+      mixup_within: 0.05       # a ratio this close (relative) to a unit factor names the mix-up
+      min_acceleration_mps2: 1.0  # sign checks: samples speeding up faster (torque, battery power > 0), m/s^2
+      min_traction_power_w: 10000.0  # battery size check: samples with mechanical power above this, W
+      power_ratio_range: [0.8, 2.5]  # battery / mechanical power while driving outside this: reported
+      min_drives_to_propagate: 2  # a drive a check cannot run on (short) takes the finding all
+                               # (at least this many) checked drives of its source (one map) share

@@ -103,7 +103,7 @@ def run_nodes(root: Path, params: dict | None = None, vehicle_extra: dict | None
     out["drives_resampled"], out["resample_log"] = n.resample_to_time_base(
         out["drives_decoded"], out["imu_aligned"], out["decode_log"], conf["resample"])
     out["drives_primary"], out["derive_log"] = n.derive_signals(
-        out["drives_resampled"], out["vehicle"], out["drives_meta"], conf["derive"])
+        out["drives_resampled"], out["vehicle"], out["drives_meta"], conf["derive"], inv)
     out["ingestion_report"] = n.build_ingestion_report(
         inv, out["decode_log"], out["clock_offsets"], out["resample_log"], out["derive_log"],
         out["drives_primary"], out["imu_read_log"])

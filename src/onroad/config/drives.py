@@ -18,6 +18,24 @@ from pydantic import BaseModel, ConfigDict, Field, RootModel, field_validator
 from onroad.config.errors import ConfigError, as_mapping, validate_model
 from onroad.schema import ENUM_SIGNALS
 
+AIR_TEMPERATURE_RANGE_C = (-60.0, 60.0)
+"""Air temperatures a drive can have, deg C (drives.yml and the logged signal are checked)."""
+AIR_PRESSURE_RANGE_KPA = (50.0, 120.0)
+"""Air pressures a drive can have, kPa (~5500 m above sea level to below it)."""
+
+
+def air_temperature_hint(value_c: float) -> str:
+    """What a temperature outside :data:`AIR_TEMPERATURE_RANGE_C` probably is ('' if unclear)."""
+    return " (it looks like kelvin: subtract 273.15)" if 200.0 <= value_c <= 340.0 else ""
+
+
+def air_pressure_hint(value_kpa: float) -> str:
+    """What a pressure outside :data:`AIR_PRESSURE_RANGE_KPA` probably is ('' if unclear)."""
+    return (" (it looks like hPa/mbar: divide by 10)" if 500.0 <= value_kpa <= 1200.0 else
+            " (it looks like Pa: divide by 1000)" if 50000.0 <= value_kpa <= 120000.0 else
+            " (it looks like bar: multiply by 100)" if 0.5 <= value_kpa <= 1.2 else "")
+
+
 DriveModeName = Literal[ENUM_SIGNALS["drive_mode"]]  # type: ignore[valid-type]
 SuspensionLevelName = Literal[ENUM_SIGNALS["suspension_level"]]  # type: ignore[valid-type]
 
@@ -56,19 +74,19 @@ class DriveMeta(BaseModel):
     @field_validator("ambient_temperature_c")
     @classmethod
     def _celsius(cls, v: float | None) -> float | None:
-        if v is not None and not -60.0 <= v <= 60.0:
-            hint = " (it looks like kelvin: subtract 273.15)" if 200.0 <= v <= 340.0 else ""
-            raise ValueError(f"must be an air temperature in deg C between -60 and 60{hint}")
+        lo, hi = AIR_TEMPERATURE_RANGE_C
+        if v is not None and not lo <= v <= hi:
+            raise ValueError(f"must be an air temperature in deg C between {lo:g} and {hi:g}"
+                             f"{air_temperature_hint(v)}")
         return v
 
     @field_validator("ambient_pressure_kpa")
     @classmethod
     def _kilopascal(cls, v: float | None) -> float | None:
-        if v is not None and not 50.0 <= v <= 120.0:
-            hint = (" (it looks like hPa/mbar: divide by 10)" if 500.0 <= v <= 1200.0 else
-                    " (it looks like Pa: divide by 1000)" if 50000.0 <= v <= 120000.0 else
-                    " (it looks like bar: multiply by 100)" if 0.5 <= v <= 1.2 else "")
-            raise ValueError(f"must be an air pressure in kPa between 50 and 120{hint}")
+        lo, hi = AIR_PRESSURE_RANGE_KPA
+        if v is not None and not lo <= v <= hi:
+            raise ValueError(f"must be an air pressure in kPa between {lo:g} and {hi:g}"
+                             f"{air_pressure_hint(v)}")
         return v
     @field_validator("start")
     @classmethod

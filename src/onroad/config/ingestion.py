@@ -141,6 +141,48 @@ class SteeringParams(_Block):
     max_drive_deviation_deg: PositiveFloat = 1.0
 
 
+class UnitCheckParams(_Block):
+    """``ingestion.derive.unit_checks``: the logged signals checked against each other for the
+    classic unit mix-ups (:mod:`onroad.pipelines.ingestion.unit_checks`).
+
+    Attributes:
+        enabled: run the checks (false: every drive passes unchecked).
+        min_speed_kmh: samples of the speed ratios: the CAN speed or its reference (the speed
+            from motor speed, gear ratio and wheel radius; the GNSS speed) above this, km/h.
+        min_samples: fewer samples (10 Hz) than this and a ratio is not checked.
+        consistent_within: a ratio within this of 1 is consistent (dynamic tyre radius,
+            speedometer offset, slip), fraction.
+        mixup_within: a ratio within this (relative) of a unit factor (mph, m/s, knots, rad/s)
+            names that mix-up, fraction.
+        min_acceleration_mps2: samples of the sign checks: the car speeding up by more than
+            this (above ``min_speed_kmh``): the motor drives, the battery discharges, m/s^2.
+        min_traction_power_w: samples of the battery-size check: mechanical power above this
+            (driving hard enough that the auxiliaries weigh little), W.
+        power_ratio_range: battery over mechanical power while driving outside this range is
+            reported as implausible (drive-unit efficiency and auxiliaries put it near 1.05-1.5).
+        min_drives_to_propagate: a finding is carried over to the drives of the same source
+            (CAN, decoded tables: one map each) a check could not run on when at least this
+            many of them ran it and all found the same.
+    """
+
+    enabled: bool = True
+    min_speed_kmh: float = Field(default=20.0, gt=0.0)
+    min_samples: int = Field(default=100, ge=10)
+    consistent_within: float = Field(default=0.10, gt=0.0, lt=0.3)
+    mixup_within: float = Field(default=0.05, gt=0.0, lt=0.2)
+    min_acceleration_mps2: float = Field(default=1.0, gt=0.0)
+    min_traction_power_w: float = Field(default=10000.0, gt=0.0)
+    power_ratio_range: tuple[float, float] = (0.8, 2.5)
+    min_drives_to_propagate: int = Field(default=2, ge=1)
+
+    @field_validator("power_ratio_range")
+    @classmethod
+    def _range(cls, v: tuple[float, float]) -> tuple[float, float]:
+        if not 0.0 < v[0] < 1.0 < v[1]:
+            raise ValueError("expected [low, high] with 0 < low < 1 < high")
+        return v
+
+
 class DeriveParams(_Block):
     """``ingestion.derive``: derived signals.
 
@@ -148,10 +190,12 @@ class DeriveParams(_Block):
         acceleration: derivative spec for acceleration from speed
             (:mod:`onroad.signals.derivatives`).
         steering: the steering zero offset and the centred angle (:class:`SteeringParams`).
+        unit_checks: the signals against each other (:class:`UnitCheckParams`).
     """
 
     acceleration: dict[str, Any] = {"method": "savgol", "window": 11, "polyorder": 2}
     steering: SteeringParams = SteeringParams()
+    unit_checks: UnitCheckParams = UnitCheckParams()
 
     @field_validator("acceleration")
     @classmethod

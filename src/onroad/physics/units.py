@@ -5,6 +5,10 @@ from __future__ import annotations
 import numpy as np
 
 KMH_PER_MPS = 3.6
+KMH_PER_MPH = 1.609344
+"""km/h per mile per hour (international mile)."""
+KMH_PER_KNOT = 1.852
+"""km/h per knot (NMEA GNSS speed over ground)."""
 G_MPS2 = 9.80665
 """Standard gravity, m/s^2."""
 RPM_PER_RADPS = 60.0 / (2.0 * np.pi)

@@ -52,7 +52,8 @@ def create_pipeline(**kwargs) -> Pipeline:
              tags=["preprocessing"]),
         # transformation: derived signals -> the primary table
         Node(n.derive_signals,
-             ["drives_resampled", "vehicle", "drives_meta", "params:ingestion.derive"],
+             ["drives_resampled", "vehicle", "drives_meta", "params:ingestion.derive",
+              "drive_inventory"],
              ["drives_primary", "derive_log"], name="derive_signals", tags=["transformation"]),
         # evaluation: what was ingested
         Node(n.build_ingestion_report,

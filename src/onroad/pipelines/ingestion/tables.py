@@ -175,11 +175,38 @@ def table_time_unix_s(table: pd.DataFrame, spec: ColumnsSpec, path: str,
             f"not a {spec.time.unit} value). Check `time: {{unit: ...}}` in decoded/columns.yml "
             "and the file's content."
         )
+    _check_row_period(rel, spec, path)
     if spec.time.origin == "unix":
         return rel, True
     if spec.time.origin == "drive_start" and start_unix_s is not None:
         return rel + float(start_unix_s), True
     return rel, False
+
+
+ROW_PERIOD_RANGE_S = (1e-4, 5.0)
+"""Median spacing of a driving log's rows, s: between 10 kHz and 0.2 Hz (the contract's signals
+come at 1-100 Hz). Outside it the time column's unit is wrong (ms read as s: 100 s apart)."""
+
+
+def _check_row_period(rel_s: np.ndarray, spec: ColumnsSpec, path: str) -> None:
+    """Refuse a time column whose rows are a median spacing outside :data:`ROW_PERIOD_RANGE_S`
+    apart (a unit mix-up in ``time: {unit: ...}``), naming the unit that fits."""
+    steps = np.diff(np.unique(rel_s[np.isfinite(rel_s)]))
+    if steps.size < 10:
+        return
+    period_s = float(np.median(steps))
+    lo, hi = ROW_PERIOD_RANGE_S
+    if lo <= period_s <= hi:
+        return
+    declared = TIME_UNIT_TO_S.get(spec.time.unit, 1.0)
+    fits = [u for u, f in TIME_UNIT_TO_S.items()
+            if u != spec.time.unit and 1e-3 <= period_s / declared * f <= 1.0]
+    fix = (f"it looks like {fits[0]}: set `time: {{unit: {fits[0]}}}`" if fits else
+           "check `time: {unit: ...}`")
+    raise DecodedTableError(
+        f"{path}: the rows of its time column {spec.time.column!r} (unit {spec.time.unit}) are a "
+        f"median {period_s:g} s apart, where a driving log's are {lo:g}-{hi:g} s; {fix} in "
+        "decoded/columns.yml and run again.")
 
 
 def _close_columns(missing: list[str], table: pd.DataFrame) -> str:
@@ -205,7 +232,8 @@ def read_columns(
         not numeric, or an enumeration with non-canonical names drops that signal only.
 
     Raises:
-        DecodedTableError: the time column is missing or not numeric (nothing can be used).
+        DecodedTableError: the time column is missing, not numeric or in another unit than
+            columns.yml says (nothing can be used).
     """
     from onroad.config.columns import CANONICAL_SIGNALS, ColumnRef
 

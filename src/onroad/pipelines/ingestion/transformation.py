@@ -11,10 +11,17 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from onroad.config.ingestion import DeriveParams, SteeringParams, params_block
+from onroad.config.ingestion import DeriveParams, SteeringParams, UnitCheckParams, params_block
+from onroad.datasets.errors import NoUsableDriveError
 from onroad.physics.units import KMH_PER_MPS
 from onroad.pipelines.ingestion.primary import derive_columns, empty_primary, fill_from_meta
 from onroad.pipelines.ingestion.steering import steering_zero_offset
+from onroad.pipelines.ingestion.unit_checks import (
+    CheckResult,
+    apply_findings,
+    check_drive,
+    propagate_by_source,
+)
 from onroad.schema import (
     CAN_SIGNALS,
     CANONICAL_TO_PRIMARY,
@@ -36,18 +43,28 @@ REPORT_EXTRA_COLUMNS: tuple[str, ...] = (
     "can_speed_latency_s", "imu_offset_note", "signals_present", "signals_dropped",
     "signals_derived", "signals_filled_from_drives_yml", "ambient_temperature_source",
     "ambient_pressure_source", "steering_offset_deg", "steering_offset_source",
+    "speed_ratio_motor", "speed_ratio_gnss", "torque_speeding_up_nm",
+    "battery_to_mechanical_power", "unit_status", "unit_problem",
 )
 """Diagnostics after the contract columns: ``status`` ok | partial | excluded and ``problem``
 (the paragraphs naming the file and what is wrong, empty when ok) first."""
 DERIVE_LOG_COLUMNS = ("drive", "signals_derived", "signals_filled_from_drives_yml",
                       "ambient_temperature_source", "ambient_pressure_source",
-                      "steering_offset_deg", "steering_offset_source")
+                      "steering_offset_deg", "steering_offset_source", "speed_ratio_motor",
+                      "speed_ratio_gnss", "torque_speeding_up_nm", "battery_to_mechanical_power",
+                      "unit_status", "unit_problem")
+UNIT_CHECK_COLUMNS = {"speed_vs_motor": "speed_ratio_motor", "speed_vs_gnss": "speed_ratio_gnss",
+                      "torque_sign": "torque_speeding_up_nm",
+                      "battery_power": "battery_to_mechanical_power"}
+"""Derive-log column of each unit check's median (:mod:`.unit_checks`): ratios -, torque N m."""
 
 
 _DERIVE_DEFAULTS: dict[str, Any] = {
     "signals_derived": "", "signals_filled_from_drives_yml": "",
     "ambient_temperature_source": "none", "ambient_pressure_source": "none",
     "steering_offset_deg": np.nan, "steering_offset_source": "none",
+    "speed_ratio_motor": np.nan, "speed_ratio_gnss": np.nan, "torque_speeding_up_nm": np.nan,
+    "battery_to_mechanical_power": np.nan, "unit_status": "not_checked", "unit_problem": "",
 }
 """Report values of a drive that never reached the primary table."""
 
@@ -92,14 +109,21 @@ def _steering_offsets(frames: dict[str, pd.DataFrame], p: SteeringParams
 
 
 def derive_signals(drives_resampled: pd.DataFrame, vehicle: dict[str, Any],
-                   drives_meta: dict[str, Any], params: dict[str, Any]
+                   drives_meta: dict[str, Any], params: dict[str, Any],
+                   drive_inventory: pd.DataFrame | None = None
                    ) -> tuple[pd.DataFrame, pd.DataFrame]:
     """The primary table: drives.yml fills what a recording lacks (enumerations, ambient
     temperature and pressure), then the derived signals (acceleration, motor angular speed,
     mechanical and battery power, gear ratio in use, the centred steering angle, the auxiliary
     power with vehicle.yml's ``unlogged_auxiliary_power_w``; a single-speed
     vehicle without gear/motor-speed signals gets gear 1 and a motor speed from speed, ratio and
-    wheel radius).
+    wheel radius), then each drive's unit checks (:mod:`.unit_checks`: a CAN speed in another
+    unit leaves the drive out, a GNSS speed, motor speed, torque, battery current or ambient
+    signal in another unit or sign is removed from it; a drive too short for a check takes the
+    finding its source's other drives share, ``drive_inventory`` naming the sources).
+
+    Raises:
+        NoUsableDriveError: every drive's CAN speed is in another unit (the scale to set named).
 
     Returns:
         (``drives_primary`` with exactly :data:`onroad.schema.PRIMARY_COLUMNS`, derive log with
@@ -108,24 +132,41 @@ def derive_signals(drives_resampled: pd.DataFrame, vehicle: dict[str, Any],
     p = params_block(DeriveParams, params, "derive")
     parts = {str(d): f for d, f in drives_resampled.groupby("drive", sort=True, observed=True)}
     offsets = _steering_offsets(parts, p.steering)
-    frames, rows = [], []
+    derived_drives = {}
     for drive, frame in parts.items():
         frame, filled = fill_from_meta(frame, drives_meta.get(drive))
-        offset, offset_source = offsets[drive]
-        frame, derived = derive_columns(frame, vehicle, p.acceleration, offset,
+        frame, derived = derive_columns(frame, vehicle, p.acceleration, offsets[drive][0],
                                         p.steering.smoothing_s)
         if derived:
             log.info("drive %s: %s not logged, derived from vehicle speed, gear ratio and wheel "
                      "radius", drive, " and ".join(derived))
-        if np.isfinite(offset):
-            log.info("drive %s: steering zero offset %+.2f deg (%s)", drive, offset, offset_source)
+        if np.isfinite(offsets[drive][0]):
+            log.info("drive %s: steering zero offset %+.2f deg (%s)", drive, *offsets[drive])
+        derived_drives[drive] = (frame, filled, derived)
+    findings = _unit_findings(derived_drives, vehicle, drive_inventory, p.unit_checks)
+    frames, rows = [], []
+    for drive, (frame, filled, derived) in derived_drives.items():
+        checks, checked = _unit_outcome(frame, findings.get(drive), p.unit_checks.enabled)
+        if checked is not None and checked is not frame:  # a removed ambient signal: drives.yml
+            checked, refilled = fill_from_meta(checked, drives_meta.get(drive))
+            filled = [*filled, *refilled]
+        kept = frame if checked is None else checked
         rows.append({"drive": drive, "signals_derived": ";".join(derived),
                      "signals_filled_from_drives_yml": ";".join(filled),
-                     "ambient_temperature_source": _ambient_source(frame, "ambient_temperature",
+                     "ambient_temperature_source": _ambient_source(kept, "ambient_temperature",
                                                                    filled),
-                     "ambient_pressure_source": _ambient_source(frame, "ambient_pressure", filled),
-                     "steering_offset_deg": offset, "steering_offset_source": offset_source})
-        frames.append(frame)
+                     "ambient_pressure_source": _ambient_source(kept, "ambient_pressure", filled),
+                     "steering_offset_deg": offsets[drive][0],
+                     "steering_offset_source": offsets[drive][1], **checks})
+        if checked is not None:
+            frames.append(checked)
+    if parts and not frames and p.unit_checks.enabled:
+        others = ", ".join(r["drive"] for r in rows[1:])
+        raise NoUsableDriveError(
+            f"Every drive of the campaign ({len(parts)}) has its CAN speed in another unit, so "
+            f"nothing can be ingested. {rows[0]['unit_problem']}"
+            + (f" Each of {others} has the same kind of finding (the log names it)." if others
+               else ""))
     primary = pd.concat(frames, ignore_index=True) if frames else empty_primary()
     unlogged_w = vehicle.get("unlogged_auxiliary_power_w")
     if unlogged_w and primary["aux_power_w"].notna().any():
@@ -179,6 +220,37 @@ def _imu_part(c: pd.Series | None, m: pd.Series | None) -> tuple[str, str | None
     return status, problem, problem is not None
 
 
+def _unit_findings(derived_drives: dict[str, tuple[pd.DataFrame, list[str], list[str]]],
+                   vehicle: dict[str, Any], drive_inventory: pd.DataFrame | None,
+                   p: UnitCheckParams) -> dict[str, list[CheckResult]]:
+    """drive -> its unit checks (:mod:`.unit_checks`), findings carried over within a source."""
+    if not p.enabled:
+        return {}
+    radius_m = float(vehicle["wheel_radius_m"])
+    found = {d: check_drive(d, frame, radius_m, "engine_rpm" not in derived, p, filled)
+             for d, (frame, filled, derived) in derived_drives.items()}
+    source_of = ({} if drive_inventory is None or "source" not in drive_inventory else
+                 dict(zip(drive_inventory["drive"].astype(str), drive_inventory["source"])))
+    return propagate_by_source(found, source_of, p.min_drives_to_propagate)
+
+
+def _unit_outcome(frame: pd.DataFrame, results: list[CheckResult] | None, enabled: bool
+                  ) -> tuple[dict[str, Any], pd.DataFrame | None]:
+    """The derive-log fields of one drive's unit checks and the drive as it goes on (None:
+    left out). Each finding is a warning."""
+    if not enabled or results is None:
+        return {"unit_status": "not_checked"}, frame
+    checked = apply_findings(frame, results)
+    problems = [r.problem for r in results if r.problem]
+    for text in problems:
+        log.warning("%s", text)
+    status = ("excluded" if checked is None else
+              "partial" if any(r.remove for r in results) else
+              "ok" if any(r.verdict != "not_checked" for r in results) else "not_checked")
+    return ({UNIT_CHECK_COLUMNS[r.check]: r.value for r in results if r.check in UNIT_CHECK_COLUMNS}
+            | {"unit_status": status, "unit_problem": " ".join(problems)}), checked
+
+
 def build_ingestion_report(inventory: pd.DataFrame, decode_log: pd.DataFrame,
                            clock_offsets: pd.DataFrame, resample_log: pd.DataFrame,
                            derive_log: pd.DataFrame, drives_primary: pd.DataFrame,
@@ -207,6 +279,9 @@ def build_ingestion_report(inventory: pd.DataFrame, decode_log: pd.DataFrame,
         problems = [str(d["problem"])] if d is not None and pd.notna(d["problem"]) else []
         if d is None:
             problems.append(f"{inv.file} was not decoded.")
+        if e is not None and e["unit_status"] in ("partial", "excluded") and status != "excluded":
+            status = str(e["unit_status"])
+            problems.append(str(e["unit_problem"]))
         imu_status, imu_problem, imu_partial = _imu_part(c, m)
         if imu_problem and status != "excluded":
             problems.append(imu_problem)
