@@ -235,3 +235,26 @@ def test_the_loss_slopes_are_fitted_against_the_logged_torque(simulation_params,
     off = max(abs(eta - 0.98), abs(gain - 1.0))
     print(regressor, eta, gain, details["error_pct"].abs().mean())
     assert (off < 0.005) == recovered, (regressor, eta, gain)
+
+
+def test_a_drive_without_logged_torque_informs_no_torque_estimate(simulation_params, replay_params):
+    """A drive whose log has no motor torque (an OBD export, or a torque the unit checks
+    removed) is replayed from its speed and battery power, but adds nothing to the lift-off
+    recuperation, the blending and the drivetrain loss: read as zero torque it made the loss
+    fit of the other folds a motor that never pulls."""
+    replay = {**replay_params, "drivetrain_loss": "estimate",
+              "drivetrain_loss_fit": {**replay_params["drivetrain_loss_fit"], "folds": 3}}
+    primary = synthetic_primary(6, gearbox=(0.98, 0.6), liftoffs=LIFTOFFS, blend=True)
+    _, clean, _, _ = _replay(primary, simulation_params, replay)
+    blind = primary.copy()
+    sel = blind["drive"] == "drive_001"
+    blind.loc[sel, ["motor_torque_nm", "mechanical_power_w"]] = np.nan
+    _, got, _, _ = _replay(blind, simulation_params, replay)
+    c, g = clean.set_index("drive"), got.set_index("drive")
+    assert g.loc["drive_001", "recuperation"] == "unknown"
+    assert np.isnan(g.loc["drive_001", "error_efficiency_map_pct"])
+    assert np.isfinite(g.loc["drive_001", "error_pct"])
+    others = c.index.drop("drive_001")  # one training drive fewer: up to 0.54 pp (zeros: 27 pp)
+    assert (g.loc[others, "error_pct"] - c.loc[others, "error_pct"]).abs().max() < 1.0
+    assert (g.loc[others, "gearbox_efficiency"] - c.loc[others, "gearbox_efficiency"]).abs().max() \
+        < 0.005

@@ -36,7 +36,8 @@ def loss_regressors(
     prepared: DriveIntervals, setup: VehicleSetup, options: Mapping[str, Any]
 ) -> pd.DataFrame:
     """The regression rows of one drive (columns :data:`LOSS_COLUMNS`); empty when the drive
-    has no grade source (``grade_source == "none"``) or no eligible interval.
+    has no grade source (``grade_source == "none"``), logs no motor torque or has no eligible
+    interval.
 
     Options (conf ``replay.drivetrain_loss_fit``): ``min_speed_kmh``, ``max_abs_accel_mps2``,
     ``shift_guard_intervals`` (intervals on each side of a gear change left out).
@@ -55,6 +56,7 @@ def loss_regressors(
         (prepared.kin.speed_kmh >= float(options.get("min_speed_kmh", 10.0)))
         & (np.abs(prepared.kin.acceleration_mps2) <= float(options.get("max_abs_accel_mps2", 2.0)))
         & ~near_shift
+        & np.isfinite(prepared.motor_torque_nm)  # a drive that logs no torque: none
     )
     if prepared.neutral is not None:
         ok &= ~prepared.neutral

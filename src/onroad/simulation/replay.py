@@ -65,7 +65,9 @@ def replay_drive(prepared: DriveIntervals, setup: VehicleSetup,
     p_meas_elec, _, out_m, _ = electrical_power_w(setup, p.gear - 1, p.motor_speed_rpm,
                                                   p.motor_torque_nm)
     e_meas = float(np.sum(p.battery_power_w * dt) / J_PER_KWH)
-    e_power = float(np.sum((p_meas_elec + p.aux_power_w) * dt) / J_PER_KWH)
+    torque_logged = bool(np.isfinite(p.motor_torque_nm).any())  # else no attribution by the map
+    e_power = (float(np.sum((p_meas_elec + p.aux_power_w) * dt) / J_PER_KWH) if torque_logged
+               else np.nan)
     e_sim, e_gear = sim.summary["energy_kwh"], sim_gear.summary["energy_kwh"]
     denom = e_meas if abs(e_meas) > 1e-9 else np.nan
     terms = {

@@ -95,10 +95,15 @@ def logged_motor(
     d: pd.DataFrame, start: np.ndarray, neutral: np.ndarray | None
 ) -> tuple[np.ndarray, np.ndarray]:
     """The logged motor speed, 1/min, and torque, N m, per interval (missing samples as 0); the
-    torque is 0 in neutral (decoupled: the logged torque is sensor offset and noise)."""
+    torque is 0 in neutral (decoupled: the logged torque is sensor offset and noise). A drive
+    that logs no torque at all keeps NaN: the estimates that read the logged torque (lift-off
+    recuperation, blending, drivetrain loss, the replay's attribution) then leave it out
+    instead of taking it for a motor that never pulls."""
     rpm_m = interval_values(np.nan_to_num(d["motor_speed_rpm"].to_numpy(float)), start)
-    trq_m = interval_values(np.nan_to_num(d["motor_torque_nm"].to_numpy(float)), start)
-    if neutral is not None:
+    torque = d["motor_torque_nm"].to_numpy(float)
+    logged = bool(np.isfinite(torque).any())
+    trq_m = interval_values(np.nan_to_num(torque) if logged else torque, start)
+    if neutral is not None and logged:
         trq_m = np.where(neutral, 0.0, trq_m)
     return rpm_m, trq_m
 

@@ -107,10 +107,11 @@ def blend_rows(prep: DriveIntervals, setup: VehicleSetup) -> pd.DataFrame:
     """Braking intervals (in gear, moving, a braking demand) of one drive with the logged and
     the demanded motor torque (``setup`` holds the drivetrain loss), for
     :func:`estimate_blend`: those with the brake pressed where the drive logs the brake, else
-    every interval with a braking demand. Without a brake signal the share then holds the
-    lift-off recuperation and the pedal's blending together, as the replay and the cycles apply
-    it (to every braking demand: :func:`onroad.simulation.powertrain.simulate`); assuming all
-    of it regenerated put brake-heavy drives 5-12 % low (an everyday-trips export)."""
+    every interval with a braking demand (none for a drive that logs no motor torque). Without
+    a brake signal the share then holds the lift-off recuperation and the pedal's blending
+    together, as the replay and the cycles apply it (to every braking demand:
+    :func:`onroad.simulation.powertrain.simulate`); assuming all of it regenerated put
+    brake-heavy drives 5-12 % low (an everyday-trips export)."""
     if prep.kin.dt_s.size == 0:
         return pd.DataFrame()
     res = simulate(prep.kin, setup, gear=prep.gear, braking=prep.braking, neutral=prep.neutral,
@@ -118,7 +119,7 @@ def blend_rows(prep: DriveIntervals, setup: VehicleSetup) -> pd.DataFrame:
     s = res.series
     demand = s["motor_torque_nm"].to_numpy()
     braking = prep.braking if prep.braking is not None else demand < 0.0
-    ok = braking & (prep.kin.speed_kmh > 0.0) & (demand < 0.0)
+    ok = braking & (prep.kin.speed_kmh > 0.0) & (demand < 0.0) & np.isfinite(prep.motor_torque_nm)
     if prep.neutral is not None:
         ok &= ~prep.neutral
     return pd.DataFrame({
@@ -148,12 +149,12 @@ def fit_for(train: list[str], prepared: Mapping[str, tuple[DriveIntervals, str]]
         prep, run = prepared[d]
         setup = loss.apply(setups[run]) if loss is not None else setups[run]
         frames[d] = blend_rows(prep, setup)
-    known = [f for d, f in frames.items() if prepared[d][0].in_headline]
+    known = [f for d, f in frames.items() if prepared[d][0].in_headline and len(f)]
     n_known = sum(len(f) for f in known)
     if n_known >= int(bopts.get("min_intervals", 200)):
         use, note = known, f"estimated from {len(known)} drives with a grade source"
     else:
-        use = list(frames.values())
+        use = [f for f in frames.values() if len(f)]
         note = (f"estimated from {len(use)} drives, also those without a grade source (too few "
                 "braking intervals with a known grade)")
     blend = estimate_blend(use, bopts, source=note)
