@@ -45,8 +45,10 @@ from onroad.config.drives import (
 from onroad.config.ingestion import UnitCheckParams
 from onroad.physics.units import KMH_PER_KNOT, KMH_PER_MPH, KMH_PER_MPS, RPM_PER_RADPS
 
-SPEED_UNITS: dict[str, float] = {"mph": KMH_PER_MPH, "m/s": KMH_PER_MPS, "knots": KMH_PER_KNOT}
-"""Speed units a logger or a GNSS receiver writes instead of km/h: km/h per unit."""
+CAN_SPEED_UNITS: dict[str, float] = {"mph": KMH_PER_MPH, "m/s": KMH_PER_MPS}
+"""Speed units a DBC or a logger export gives instead of km/h: km/h per unit."""
+GNSS_SPEED_UNITS: dict[str, float] = {**CAN_SPEED_UNITS, "knots": KMH_PER_KNOT}
+"""... and a GNSS receiver (NMEA's speed over ground is in knots)."""
 MAPS = "can/signal_map.yml (decoded/columns.yml for a decoded table)"
 WHOLE_DRIVE = "*"
 """``CheckResult.remove`` entry: the finding leaves the whole drive out."""
@@ -118,7 +120,7 @@ def _consistent(ratio: float, p: UnitCheckParams) -> bool:
 def _can_speed_mixup(drive: str, check: str, ratio: float, n: int, unit: str,
                      reference: str, also: str = "") -> CheckResult:
     """The CAN speed in ``unit``: the drive is left out (``also``: the other check's ratio)."""
-    factor = SPEED_UNITS[unit]
+    factor = CAN_SPEED_UNITS[unit]
     return CheckResult(check, ratio, n, f"vehicle_speed in {unit}", (WHOLE_DRIVE,), (
         f"drive {drive}: vehicle_speed reads {ratio:.3f} x {reference} (median of {n} "
         f"samples{also}), as a speed in {unit} read as km/h does (x {1.0 / factor:.3f}); the "
@@ -130,7 +132,7 @@ def _speed_ratio(drive: str, check: str, frame: pd.DataFrame, v_ref_kmh: np.ndar
                  p: UnitCheckParams) -> tuple[CheckResult | None, float, int]:
     """What both speed checks share: the median of the CAN speed over ``v_ref_kmh`` (samples
     where either is above ``min_speed_kmh``), and the result when that is not checked,
-    consistent or a CAN speed in another unit (ratio 1/factor); else None (the caller goes on)."""
+    consistent or a CAN speed in mph or m/s (ratio 1/factor); else None (the caller goes on)."""
     v_can = frame["vehicle_speed_kmh"].to_numpy(dtype=float)
     with np.errstate(invalid="ignore"):
         qualifies = (np.fmax(v_can, v_ref_kmh) > p.min_speed_kmh) & (v_can > 0)
@@ -139,7 +141,7 @@ def _speed_ratio(drive: str, check: str, frame: pd.DataFrame, v_ref_kmh: np.ndar
         return CheckResult(check, ratio, n, "not_checked"), ratio, n
     if _consistent(ratio, p):
         return CheckResult(check, ratio, n, "ok"), ratio, n
-    unit = matching_unit(ratio, {u: 1.0 / f for u, f in SPEED_UNITS.items()}, p.mixup_within)
+    unit = matching_unit(ratio, {u: 1.0 / f for u, f in CAN_SPEED_UNITS.items()}, p.mixup_within)
     if unit:
         return _can_speed_mixup(drive, check, ratio, n, unit, REFERENCES[check]), ratio, n
     return None, ratio, n
@@ -148,7 +150,7 @@ def _speed_ratio(drive: str, check: str, frame: pd.DataFrame, v_ref_kmh: np.ndar
 def check_speed_vs_motor(drive: str, frame: pd.DataFrame, wheel_radius_m: float,
                          p: UnitCheckParams) -> CheckResult:
     """The CAN speed against the speed from the logged motor speed, the gear ratio in use and
-    the wheel radius (km/h). Mix-ups: the CAN speed in mph, m/s or knots (ratio 1/factor), the
+    the wheel radius (km/h). Mix-ups: the CAN speed in mph or m/s (ratio 1/factor), the
     motor speed in rad/s read as 1/min (ratio 9.55)."""
     with np.errstate(invalid="ignore", divide="ignore"):
         v_motor = (frame["motor_speed_radps"].to_numpy(dtype=float)
@@ -178,13 +180,13 @@ def check_speed_vs_gnss(drive: str, frame: pd.DataFrame, p: UnitCheckParams) -> 
                                   frame["speed_gnss_kmh"].to_numpy(dtype=float), p)
     if done is not None:
         return done
-    unit = matching_unit(ratio, SPEED_UNITS, p.mixup_within)
+    unit = matching_unit(ratio, GNSS_SPEED_UNITS, p.mixup_within)
     if unit:
         return CheckResult("speed_vs_gnss", ratio, n, f"speed_gnss in {unit}",
                            ("speed_gnss_kmh",), (
             f"drive {drive}: the GNSS speed reads 1/{ratio:.3f} x vehicle_speed, as a GNSS speed "
             f"in {unit} read as km/h does; it is left out of the drive (the clock alignment "
-            f"used only its shape). Convert the export's speed to km/h (x {SPEED_UNITS[unit]}) "
+            f"used only its shape). Convert the export's speed to km/h (x {GNSS_SPEED_UNITS[unit]}) "
             "and run again."))
     return CheckResult("speed_vs_gnss", ratio, n, "inconsistent", (), (
         f"drive {drive}: vehicle_speed reads {ratio:.3f} x the GNSS speed (median of {n} "
