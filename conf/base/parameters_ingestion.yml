@@ -49,5 +49,6 @@ ingestion:
       min_acceleration_mps2: 1.0  # sign checks: samples speeding up faster (torque, battery power > 0), m/s^2
       min_traction_power_w: 10000.0  # battery size check: samples with mechanical power above this, W
       power_ratio_range: [0.8, 2.5]  # battery / mechanical power while driving outside this: reported
+      aux_power_range_w: [20.0, 20000.0]  # what EV auxiliaries draw, W: never reaching 20 W = kW read as W
       min_drives_to_propagate: 2  # a drive a check cannot run on (short) takes the finding all
                                # (at least this many) checked drives of its source (one map) share

@@ -36,7 +36,7 @@ def drive_frame(n: int = 1200, speed_bias: float = 0.015) -> pd.DataFrame:
         "acceleration_mps2": np.gradient(v_true / KMH_PER_MPS, t),
         "gear_ratio": RATIO, "motor_speed_radps": radps, "motor_speed_rpm": radps * RPM_PER_RADPS,
         "motor_torque_nm": mech / radps, "mechanical_power_w": mech, "battery_power_w": batt,
-        "battery_current_a": batt / 400.0})
+        "battery_current_a": batt / 400.0, "aux_power_w": 500.0})
 
 
 def checks(frame: pd.DataFrame, radius_m: float = RADIUS_M, motor_logged: bool = True):
@@ -143,7 +143,7 @@ def test_speed_checks_that_disagree_assume_no_unit():
 def test_too_few_samples_or_a_derived_motor_speed_are_not_checked():
     slow = drive_frame().assign(vehicle_speed_kmh=5.0, speed_gnss_kmh=5.0,
                                 motor_speed_radps=5.0 / KMH_PER_MPS / RADIUS_M * RATIO,
-                                mechanical_power_w=2000.0)
+                                mechanical_power_w=2000.0, aux_power_w=np.nan)
     found, out = checks(slow)
     assert {r.verdict for r in found.values()} == {"not_checked"}
     found, _ = checks(drive_frame(), motor_logged=False)
@@ -252,3 +252,16 @@ def test_a_time_column_in_ms_declared_as_seconds_excludes_its_table(tmp_path):
     assert report.loc["in_ms", "status"] == "excluded"
     assert "set `time: {unit: ms}`" in report.loc["in_ms", "problem"]
     assert set(out["drives_primary"]["drive"]) == {"good"}
+
+
+def test_an_auxiliary_power_in_kw_read_as_w_is_removed_and_a_mostly_idle_heater_is_not():
+    kw = drive_frame().assign(aux_power_w=np.linspace(0.3, 0.5, 1200))  # 300-500 W in kW
+    found, out = checks(kw)
+    assert found["aux_power"].verdict == "dcdc_power_hv kW read as W"
+    assert "scale: 1000" in found["aux_power"].problem
+    assert out["aux_power_w"].isna().all() and out["battery_power_w"].notna().all()
+    heater = np.where(np.arange(1200) % 10 == 0, 3000.0, 0.0)  # on 10 % of the time: median 0
+    found, out = checks(drive_frame().assign(aux_power_w=heater))
+    assert found["aux_power"].verdict == "ok" and out["aux_power_w"].eq(heater).all()
+    found, _ = checks(drive_frame().assign(aux_power_w=350e3))  # W scaled by 1000
+    assert found["aux_power"].verdict == "dcdc_power_hv W scaled as kW"

@@ -160,6 +160,10 @@ class UnitCheckParams(_Block):
             (driving hard enough that the auxiliaries weigh little), W.
         power_ratio_range: battery over mechanical power while driving outside this range is
             reported as implausible (drive-unit efficiency and auxiliaries put it near 1.05-1.5).
+        aux_power_range_w: what an EV's HV auxiliaries draw, W (the DC/DC's 12 V load alone
+            is ~150-600 W; heating and air-conditioning add up to ~10 kW): a logged auxiliary
+            power that is positive but whose 95th percentile stays below the low end is a kW
+            signal read as W, a drive median above the high end a W signal scaled as kW.
         min_drives_to_propagate: a finding is carried over to the drives of the same source
             (CAN, decoded tables: one map each) a check could not run on when at least this
             many of them ran it and all found the same.
@@ -173,6 +177,7 @@ class UnitCheckParams(_Block):
     min_acceleration_mps2: float = Field(default=1.0, gt=0.0)
     min_traction_power_w: float = Field(default=10000.0, gt=0.0)
     power_ratio_range: tuple[float, float] = (0.8, 2.5)
+    aux_power_range_w: tuple[float, float] = (20.0, 20000.0)
     min_drives_to_propagate: int = Field(default=2, ge=1)
 
     @field_validator("power_ratio_range")
@@ -180,6 +185,13 @@ class UnitCheckParams(_Block):
     def _range(cls, v: tuple[float, float]) -> tuple[float, float]:
         if not 0.0 < v[0] < 1.0 < v[1]:
             raise ValueError("expected [low, high] with 0 < low < 1 < high")
+        return v
+
+    @field_validator("aux_power_range_w")
+    @classmethod
+    def _aux_range(cls, v: tuple[float, float]) -> tuple[float, float]:
+        if not 0.0 < v[0] < v[1]:
+            raise ValueError("expected [low, high] in W with 0 < low < high")
         return v
 
 

@@ -16,6 +16,8 @@ is checked:
   battery power are positive (the raw-data contract's signs: torque positive when driving,
   current positive when discharging); and the battery over the mechanical power while the motor
   drives hard is ~1.05-1.6 (drive-unit losses, auxiliaries).
+- ``aux_power``: the logged auxiliary power's drive median within an EV's range (a kW signal
+  read as W is 1000 times too small);
 - ``ambient_temperature`` / ``ambient_pressure``: a logged value's drive median within the
   air's range (-60..60 deg C, 50..120 kPa; kelvin, hPa, Pa and bar are named).
 
@@ -72,9 +74,9 @@ class CheckResult:
 
     Attributes:
         check: ``speed_vs_motor`` | ``speed_vs_gnss`` | ``torque_sign`` | ``battery_power`` |
-            ``ambient_temperature`` | ``ambient_pressure``.
-        value: the median ratio, - (``torque_sign``: the median torque, N m; ambient checks:
-            the drive's median, deg C or kPa; NaN when not checked).
+            ``aux_power`` | ``ambient_temperature`` | ``ambient_pressure``.
+        value: the median ratio, - (``torque_sign``: the median torque, N m; ``aux_power`` and
+            the ambient checks: the drive's median, W, deg C or kPa; NaN when not checked).
         n_samples: qualifying 10 Hz samples.
         verdict: ``not_checked`` | ``ok`` | ``inconsistent`` | the mix-up found
             (``vehicle_speed in mph``, ``speed_gnss in knots``, ``engine_rpm in rad/s``,
@@ -186,8 +188,8 @@ def check_speed_vs_gnss(drive: str, frame: pd.DataFrame, p: UnitCheckParams) -> 
                            ("speed_gnss_kmh",), (
             f"drive {drive}: the GNSS speed reads 1/{ratio:.3f} x vehicle_speed, as a GNSS speed "
             f"in {unit} read as km/h does; it is left out of the drive (the clock alignment "
-            f"used only its shape). Convert the export's speed to km/h (x {GNSS_SPEED_UNITS[unit]}) "
-            "and run again."))
+            "used only its shape). Convert the export's speed to km/h "
+            f"(x {GNSS_SPEED_UNITS[unit]}) and run again."))
     return CheckResult("speed_vs_gnss", ratio, n, "inconsistent", (), (
         f"drive {drive}: vehicle_speed reads {ratio:.3f} x the GNSS speed (median of {n} "
         f"samples, expected within {p.consistent_within:.0%} of 1); no unit mix-up explains it. "
@@ -289,6 +291,32 @@ def check_ambient(drive: str, frame: pd.DataFrame, filled: list[str]) -> list[Ch
     return out
 
 
+def check_auxiliary_power(drive: str, frame: pd.DataFrame, p: UnitCheckParams) -> CheckResult:
+    """The logged auxiliary (DC/DC, heating, air-conditioning) power against
+    ``aux_power_range_w`` (value: the drive median, W). An EV's HV auxiliaries draw a few
+    hundred W to several kW, so a signal that is positive but never reaches the range's low end
+    (95th percentile) is a kW signal read as W, and a median above its high end a W signal
+    scaled as kW. A channel that is mostly 0 (heating and air-conditioning only, on a mild day)
+    is fine."""
+    values = frame["aux_power_w"].to_numpy(dtype=float)
+    finite = values[np.isfinite(values)]
+    if finite.size < p.min_samples:
+        return CheckResult("aux_power", np.nan, int(finite.size), "not_checked")
+    n, median, p95 = int(finite.size), float(np.median(finite)), float(np.quantile(finite, 0.95))
+    lo, hi = p.aux_power_range_w
+    if median > hi:
+        unit, fix = "W scaled as kW", "remove the `scale: 1000` of dcdc_power_hv"
+    elif median > 0.0 and p95 < lo:
+        unit, fix = "kW read as W", "set `scale: 1000` for dcdc_power_hv"
+    else:
+        return CheckResult("aux_power", median, n, "ok")
+    return CheckResult("aux_power", median, n, f"dcdc_power_hv {unit}", ("aux_power_w",), (
+        f"drive {drive}: the logged auxiliary power reads a median {median:g} W (95th "
+        f"percentile {p95:g} W) over {n} samples, where an EV's draws {lo:g}-{hi:g} W, as a "
+        f"power in {unit} does; it is left out of the drive (the replay then estimates the "
+        f"standby power). {fix[0].upper()}{fix[1:]} in {MAPS} and run again."))
+
+
 def check_drive(drive: str, frame: pd.DataFrame, wheel_radius_m: float, motor_speed_logged: bool,
                 p: UnitCheckParams, filled: list[str] | None = None) -> list[CheckResult]:
     """Every check of one drive (primary columns), in order. A CAN-speed mix-up needs every
@@ -314,7 +342,8 @@ def check_drive(drive: str, frame: pd.DataFrame, wheel_radius_m: float, motor_sp
     torque = check_torque_sign(drive, frame, p)
     battery = check_battery_power(drive, frame, p,
                                   mechanical_power_ok=not (motor.remove or torque.remove))
-    return [motor, gnss, torque, battery, *check_ambient(drive, frame, filled or [])]
+    return [motor, gnss, torque, battery, check_auxiliary_power(drive, frame, p),
+            *check_ambient(drive, frame, filled or [])]
 
 
 def _demoted(drive: str, r: CheckResult) -> CheckResult:
