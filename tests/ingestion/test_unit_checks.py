@@ -16,7 +16,8 @@ from ingestion_testlib import run_nodes
 from onroad.config.ingestion import UnitCheckParams
 from onroad.datasets.errors import NoUsableDriveError
 from onroad.physics.units import KMH_PER_KNOT, KMH_PER_MPH, KMH_PER_MPS, RPM_PER_RADPS
-from onroad.pipelines.ingestion.unit_checks import apply_findings, check_drive
+from onroad.pipelines.ingestion.unit_checks import check_drive
+from onroad.pipelines.ingestion.unit_findings import apply_findings, propagate_by_source
 
 RADIUS_M, RATIO = 0.35, 9.0
 P = UnitCheckParams()
@@ -70,7 +71,7 @@ def test_can_speed_in_mph_found_from_the_motor_speed_alone():
     frame = drive_frame().assign(speed_gnss_kmh=np.nan)
     frame["vehicle_speed_kmh"] /= KMH_PER_MPH
     found, out = checks(frame)
-    assert out is None and found["speed_vs_gnss"].verdict == "not_checked"
+    assert out is None and found["speed_vs_gnss"].verdict == "not_logged"
     assert found["speed_vs_motor"].verdict == "vehicle_speed in mph"
 
 
@@ -145,9 +146,10 @@ def test_too_few_samples_or_a_derived_motor_speed_are_not_checked():
                                 motor_speed_radps=5.0 / KMH_PER_MPS / RADIUS_M * RATIO,
                                 mechanical_power_w=2000.0, aux_power_w=np.nan)
     found, out = checks(slow)
-    assert {r.verdict for r in found.values()} == {"not_checked"}
+    assert {r.verdict for r in found.values()} == {"not_checked", "not_logged"}
+    assert found["aux_power"].verdict == "not_logged"  # NaN throughout
     found, _ = checks(drive_frame(), motor_logged=False)
-    assert found["speed_vs_motor"].verdict == "not_checked"
+    assert found["speed_vs_motor"].verdict == "not_logged"
 
 
 def _table(path, v_kmh: np.ndarray, divisor: float) -> None:
@@ -220,8 +222,6 @@ def test_a_drive_too_short_to_check_takes_the_finding_of_its_sources_other_drive
     """Two long decoded drives find the battery current inverted; a 5 s one cannot be checked
     but shares their columns.yml, so it loses the current too; a CAN drive (another map) that
     could not be checked keeps it, and a single finding is not carried over."""
-    from onroad.pipelines.ingestion.unit_checks import propagate_by_source
-
     def inverted(n: int) -> pd.DataFrame:
         f = drive_frame(n)
         f[["battery_current_a", "battery_power_w"]] *= -1.0
@@ -239,6 +239,14 @@ def test_a_drive_too_short_to_check_takes_the_finding_of_its_sources_other_drive
     assert {r.check: r for r in carried["c1"]}["battery_power"].verdict == "not_checked"
     alone = propagate_by_source({k: found[k] for k in ("d1", "d3")}, source, min_drives=2)
     assert {r.check: r for r in alone["d3"]}["battery_power"].verdict == "not_checked"
+    # a GNSS finding reaches no drive without a GNSS export (its check is not_logged there)
+    knots = {d: drive_frame().assign(speed_gnss_kmh=lambda f: f["speed_gnss_kmh"] / KMH_PER_KNOT)
+             for d in ("g1", "g2")}
+    knots["g3"] = drive_frame().assign(speed_gnss_kmh=np.nan)
+    found = {d: check_drive(d, f, RADIUS_M, True, P) for d, f in knots.items()}
+    carried = propagate_by_source(found, dict.fromkeys(knots, "can"), min_drives=2)
+    g3 = {r.check: r for r in carried["g3"]}
+    assert g3["speed_vs_gnss"].verdict == "not_logged" and not g3["speed_vs_gnss"].remove
 
 
 def test_a_time_column_in_ms_declared_as_seconds_excludes_its_table(tmp_path):

@@ -16,12 +16,8 @@ from onroad.datasets.errors import NoUsableDriveError
 from onroad.physics.units import KMH_PER_MPS
 from onroad.pipelines.ingestion.primary import derive_columns, empty_primary, fill_from_meta
 from onroad.pipelines.ingestion.steering import steering_zero_offset
-from onroad.pipelines.ingestion.unit_checks import (
-    CheckResult,
-    apply_findings,
-    check_drive,
-    propagate_by_source,
-)
+from onroad.pipelines.ingestion.unit_checks import IDLE, CheckResult, check_drive
+from onroad.pipelines.ingestion.unit_findings import apply_findings, propagate_by_source
 from onroad.schema import (
     CAN_SIGNALS,
     CANONICAL_TO_PRIMARY,
@@ -246,7 +242,7 @@ def _unit_outcome(frame: pd.DataFrame, results: list[CheckResult] | None, enable
         log.warning("%s", text)
     status = ("excluded" if checked is None else
               "partial" if any(r.remove for r in results) else
-              "ok" if any(r.verdict != "not_checked" for r in results) else "not_checked")
+              "ok" if any(r.verdict not in IDLE for r in results) else "not_checked")
     return ({UNIT_CHECK_COLUMNS[r.check]: r.value for r in results if r.check in UNIT_CHECK_COLUMNS}
             | {"unit_status": status, "unit_problem": " ".join(problems)}), checked
 

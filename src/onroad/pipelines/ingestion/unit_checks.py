@@ -52,6 +52,11 @@ CAN_SPEED_UNITS: dict[str, float] = {"mph": KMH_PER_MPH, "m/s": KMH_PER_MPS}
 GNSS_SPEED_UNITS: dict[str, float] = {**CAN_SPEED_UNITS, "knots": KMH_PER_KNOT}
 """... and a GNSS receiver (NMEA's speed over ground is in knots)."""
 MAPS = "can/signal_map.yml (decoded/columns.yml for a decoded table)"
+NOT_LOGGED = "not_logged"
+"""Verdict of a check whose signal the drive does not log (never takes a carried-over finding,
+unlike ``not_checked``: logged, but too few qualifying samples)."""
+IDLE = ("not_checked", NOT_LOGGED)
+"""Verdicts of a check that did not run."""
 WHOLE_DRIVE = "*"
 """``CheckResult.remove`` entry: the finding leaves the whole drive out."""
 REFERENCES = {"speed_vs_motor": "the speed from engine_rpm, the gear ratio and wheel_radius_m",
@@ -78,7 +83,7 @@ class CheckResult:
         value: the median ratio, - (``torque_sign``: the median torque, N m; ``aux_power`` and
             the ambient checks: the drive's median, W, deg C or kPa; NaN when not checked).
         n_samples: qualifying 10 Hz samples.
-        verdict: ``not_checked`` | ``ok`` | ``inconsistent`` | the mix-up found
+        verdict: ``not_logged`` | ``not_checked`` | ``ok`` | ``inconsistent`` | the mix-up found
             (``vehicle_speed in mph``, ``speed_gnss in knots``, ``engine_rpm in rad/s``,
             ``rear_motor_torque sign inverted``, ``hv_battery_current sign inverted``,
             ``ambient_pressure out of range``).
@@ -135,6 +140,8 @@ def _speed_ratio(drive: str, check: str, frame: pd.DataFrame, v_ref_kmh: np.ndar
     """What both speed checks share: the median of the CAN speed over ``v_ref_kmh`` (samples
     where either is above ``min_speed_kmh``), and the result when that is not checked,
     consistent or a CAN speed in mph or m/s (ratio 1/factor); else None (the caller goes on)."""
+    if not np.isfinite(v_ref_kmh).any():
+        return CheckResult(check, np.nan, 0, NOT_LOGGED), np.nan, 0
     v_can = frame["vehicle_speed_kmh"].to_numpy(dtype=float)
     with np.errstate(invalid="ignore"):
         qualifies = (np.fmax(v_can, v_ref_kmh) > p.min_speed_kmh) & (v_can > 0)
@@ -218,6 +225,8 @@ def _median_while_speeding_up(frame: pd.DataFrame, col: str, p: UnitCheckParams
 def check_torque_sign(drive: str, frame: pd.DataFrame, p: UnitCheckParams) -> CheckResult:
     """The motor torque while the car speeds up, N m (median): negative = its sign is inverted
     (the raw-data contract's torque is positive when driving)."""
+    if not np.isfinite(frame["motor_torque_nm"].to_numpy(dtype=float)).any():
+        return CheckResult("torque_sign", np.nan, 0, NOT_LOGGED)
     median, n = _median_while_speeding_up(frame, "motor_torque_nm", p)
     if not np.isfinite(median):
         return CheckResult("torque_sign", median, n, "not_checked")
@@ -239,6 +248,8 @@ def check_battery_power(drive: str, frame: pd.DataFrame, p: UnitCheckParams,
     trusted ``mechanical_power_ok``, its size: the median battery over mechanical power while
     the motor drives with more than ``min_traction_power_w``, outside ``power_ratio_range`` a
     scale to check (value: that ratio, -)."""
+    if not np.isfinite(frame["battery_power_w"].to_numpy(dtype=float)).any():
+        return CheckResult("battery_power", np.nan, 0, NOT_LOGGED)
     median_w, n_up = _median_while_speeding_up(frame, "battery_power_w", p)
     if np.isfinite(median_w) and median_w < 0.0:
         return CheckResult("battery_power", np.nan, n_up, "hv_battery_current sign inverted",
@@ -300,6 +311,8 @@ def check_auxiliary_power(drive: str, frame: pd.DataFrame, p: UnitCheckParams) -
     is fine."""
     values = frame["aux_power_w"].to_numpy(dtype=float)
     finite = values[np.isfinite(values)]
+    if finite.size == 0:
+        return CheckResult("aux_power", np.nan, 0, NOT_LOGGED)
     if finite.size < p.min_samples:
         return CheckResult("aux_power", np.nan, int(finite.size), "not_checked")
     n, median, p95 = int(finite.size), float(np.median(finite)), float(np.quantile(finite, 0.95))
@@ -326,10 +339,10 @@ def check_drive(drive: str, frame: pd.DataFrame, wheel_radius_m: float, motor_sp
     speed nor the torque was found wrong; the ambient checks (:func:`check_ambient`) skip what
     drives.yml ``filled``."""
     motor = (check_speed_vs_motor(drive, frame, wheel_radius_m, p) if motor_speed_logged
-             else CheckResult("speed_vs_motor", np.nan, 0, "not_checked"))
+             else CheckResult("speed_vs_motor", np.nan, 0, NOT_LOGGED))
     gnss = check_speed_vs_gnss(drive, frame, p)
     can = {r.verdict for r in (motor, gnss) if r.verdict.startswith("vehicle_speed")}
-    ran = [r for r in (motor, gnss) if r.verdict != "not_checked"]
+    ran = [r for r in (motor, gnss) if r.verdict not in IDLE]
     if can and (len(can) > 1 or any(r.verdict == "ok" for r in ran)):
         motor, gnss = (_demoted(drive, r) if r.verdict.startswith("vehicle_speed") else r
                        for r in (motor, gnss))
@@ -353,53 +366,3 @@ def _demoted(drive: str, r: CheckResult) -> CheckResult:
         f"{r.n_samples} samples), but the other speed check disagrees, so no unit is assumed. "
         f"Check the scales of vehicle_speed and engine_rpm in {MAPS} and the GNSS export's "
         "unit; the drive is used as logged."))
-
-
-def propagate_by_source(results: Mapping[str, list[CheckResult]], source_of: Mapping[str, str],
-                        min_drives: int) -> dict[str, list[CheckResult]]:
-    """Findings carried over to the drives a check could not run on (a short drive).
-
-    A finding that removes a signal is a property of the map the drive was decoded with (one
-    ``can/signal_map.yml`` for every CAN drive, one ``decoded/columns.yml`` for every decoded
-    table), not of the drive. So where a check could not run on a drive it takes the finding of
-    its source's other drives, when at least ``min_drives`` of them ran it and all found the
-    same. ``source_of``: drive -> ``can`` | ``decoded`` (drives without one are left as they
-    are)."""
-    out = {d: list(r) for d, r in results.items()}
-    sources: dict[str, list[str]] = {}
-    for drive in out:
-        if source_of.get(drive):
-            sources.setdefault(str(source_of[drive]), []).append(drive)
-    for source, drives in sources.items():
-        for check in dict.fromkeys(r.check for d in drives for r in out[d]):
-            ran = [(d, r) for d in drives for r in out[d]
-                   if r.check == check and r.verdict != "not_checked"]
-            agreed = len(ran) >= min_drives and len({r.verdict for _, r in ran}) == 1
-            if not agreed or not ran[0][1].remove:
-                continue
-            model_drive, model = ran[0]
-            lost = ("the drive is left out" if WHOLE_DRIVE in model.remove else
-                    f"{', '.join(model.remove)} are left out of it")
-            for drive in drives:
-                out[drive] = [replace(r, verdict=model.verdict, remove=model.remove, problem=(
-                    f"drive {drive}: {check} could not be checked on this drive ({r.n_samples} "
-                    f"qualifying samples), but all {len(ran)} {source} drives that could be "
-                    f"found {model.verdict}, and they share its map, so {lost} (the fix: see "
-                    f"drive {model_drive})."))
-                    if r.check == check and r.verdict == "not_checked" else r
-                    for r in out[drive]]
-    return out
-
-
-def apply_findings(frame: pd.DataFrame, results: list[CheckResult]) -> pd.DataFrame | None:
-    """The drive without what the findings invalidate: None when the drive is left out, else a
-    copy with those columns NaN (not logged)."""
-    remove = {c for r in results for c in r.remove}
-    if WHOLE_DRIVE in remove:
-        return None
-    if not remove:
-        return frame
-    out = frame.copy()
-    for col in sorted(remove):
-        out[col] = np.nan
-    return out
