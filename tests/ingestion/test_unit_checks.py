@@ -182,6 +182,12 @@ def test_a_decoded_table_in_mph_is_excluded_and_the_campaign_goes_on(tmp_path):
     assert report.loc["in_mph", "speed_ratio_motor"] == pytest.approx(1.0 / KMH_PER_MPH, rel=1e-3)
     assert report.loc["good", "unit_status"] == "ok"
     assert report.loc["good", "speed_ratio_motor"] == pytest.approx(1.0, rel=1e-3)
+    from onroad.reporting.ingestion_figures import ingestion_report_figure
+
+    table = ingestion_report_figure(out["ingestion_report"]).data[0]  # the HTML report's table
+    cells = dict(zip(table.header.values, table.cells.values))
+    row = list(cells["drive"]).index("in_mph")
+    assert cells["unit_status"][row] == "excluded" and "1.609344" in cells["unit_problem"][row]
 
 
 def test_every_drive_in_mph_stops_with_the_scale_to_set(tmp_path):

@@ -11,7 +11,9 @@ from onroad.schema import CAN_SIGNALS, IMU_SIGNALS
 
 _TABLE_COLUMNS = ("drive", "source", "status", "duration_s", "distance_km", "n_frames",
                   "imu_offset_s", "imu_correlation", "n_duplicate_timestamps", "n_gaps",
-                  "imu_status", "problem")
+                  "imu_status", "unit_status", "problem", "unit_problem")
+"""Columns of the report's table (``unit_problem`` also holds the unit checks' warnings on
+drives they keep, which ``problem`` leaves out)."""
 
 
 def _fmt(v: object) -> str:
