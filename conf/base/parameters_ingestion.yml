@@ -47,8 +47,8 @@ ingestion:
       consistent_within: 0.10  # |ratio - 1| up to this is consistent (tyre radius, speedometer, slip)
       mixup_within: 0.05       # a ratio this close (relative) to a unit factor names the mix-up
       min_acceleration_mps2: 1.0  # sign checks: samples speeding up faster (torque, battery power > 0), m/s^2
-      min_traction_power_w: 10000.0  # battery size check: samples with mechanical power above this, W
-      power_ratio_range: [0.8, 2.5]  # battery / mechanical power while driving outside this: reported
+      min_traction_power_w: 20000.0  # battery size check: samples with mechanical power above this, W
+      power_ratio_range: [0.9, 1.6]  # (battery - logged aux) / mechanical power outside this: reported
       aux_power_range_w: [20.0, 20000.0]  # what EV auxiliaries draw, W: never reaching 20 W = kW read as W
       min_drives_to_propagate: 2  # a drive a check cannot run on (short) takes the finding all
                                # (at least this many) checked drives of its source (one map) share

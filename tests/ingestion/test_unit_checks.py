@@ -50,7 +50,7 @@ def test_consistent_drive_passes_unchanged():
     assert {r.verdict for r in found.values()} == {"ok"}
     assert found["speed_vs_motor"].value == pytest.approx(1.015, abs=1e-9)
     assert found["speed_vs_gnss"].value == pytest.approx(1.015, abs=1e-9)
-    assert found["battery_power"].value == pytest.approx(1.0 / 0.9 + 500.0 / 30000.0)
+    assert found["battery_power"].value == pytest.approx(1.0 / 0.9)  # net of the 500 W aux
     assert out is not None and out.equals(drive_frame())
 
 
@@ -120,6 +120,23 @@ def test_inverted_torque_is_removed_and_not_taken_for_an_inverted_current():
     assert found["battery_power"].verdict == "ok" and np.isnan(found["battery_power"].value)
     assert out["motor_torque_nm"].isna().all() and out["mechanical_power_w"].isna().all()
     assert out["battery_power_w"].notna().all()
+
+
+def test_a_speed_in_mph_under_a_derived_motor_speed_shows_in_the_power_balance():
+    """A single-speed log without motor speed and GNSS: the motor speed comes from the CAN
+    speed, so a speed in mph leaves the speed checks nothing to compare, but the drive unit
+    then seems to turn 1.6 times the input it gets: reported (not removed: a torque scale of
+    0.62 looks the same)."""
+    frame = drive_frame().assign(speed_gnss_kmh=np.nan, mechanical_power_w=50000.0,
+                                 battery_power_w=50000.0 / 0.9 + 500.0)
+    for col in ("vehicle_speed_kmh", "motor_speed_radps", "motor_speed_rpm", "mechanical_power_w"):
+        frame[col] /= KMH_PER_MPH
+    found, out = checks(frame, motor_logged=False)
+    battery = found["battery_power"]
+    assert battery.verdict == "inconsistent" and not battery.remove
+    assert battery.value == pytest.approx(KMH_PER_MPH / 0.9)
+    assert "mph" in battery.problem and "vehicle_speed" in battery.problem
+    assert out is not None
 
 
 def test_a_wrong_wheel_radius_is_reported_and_the_drive_kept():

@@ -157,9 +157,11 @@ class UnitCheckParams(_Block):
         min_acceleration_mps2: samples of the sign checks: the car speeding up by more than
             this (above ``min_speed_kmh``): the motor drives, the battery discharges, m/s^2.
         min_traction_power_w: samples of the battery-size check: mechanical power above this
-            (driving hard enough that the auxiliaries weigh little), W.
-        power_ratio_range: battery over mechanical power while driving outside this range is
-            reported as implausible (drive-unit efficiency and auxiliaries put it near 1.05-1.5).
+            (driving hard enough that unlogged loads weigh little), W.
+        power_ratio_range: the battery power net of the logged auxiliaries over the mechanical
+            power while driving (the drive unit's input over its output: 1.05-1.3 at these
+            loads, 1.03-1.30 on the generated campaigns) outside this range is reported; a
+            speed in mph under a motor speed derived from it reads 1.6 times high (1.75-2.1).
         aux_power_range_w: what an EV's HV auxiliaries draw, W (the DC/DC's 12 V load alone
             is ~150-600 W; heating and air-conditioning add up to ~10 kW): a logged auxiliary
             power that is positive but whose 95th percentile stays below the low end is a kW
@@ -175,8 +177,8 @@ class UnitCheckParams(_Block):
     consistent_within: float = Field(default=0.10, gt=0.0, lt=0.3)
     mixup_within: float = Field(default=0.05, gt=0.0, lt=0.2)
     min_acceleration_mps2: float = Field(default=1.0, gt=0.0)
-    min_traction_power_w: float = Field(default=10000.0, gt=0.0)
-    power_ratio_range: tuple[float, float] = (0.8, 2.5)
+    min_traction_power_w: float = Field(default=20000.0, gt=0.0)
+    power_ratio_range: tuple[float, float] = (0.9, 1.6)
     aux_power_range_w: tuple[float, float] = (20.0, 20000.0)
     min_drives_to_propagate: int = Field(default=2, ge=1)
 

@@ -14,8 +14,8 @@ is checked:
 - ``speed_vs_gnss``: the CAN speed over the GNSS speed (drives with an IMU/GNSS export);
 - ``torque_sign`` / ``battery_power``: while the car speeds up hard the motor torque and the
   battery power are positive (the raw-data contract's signs: torque positive when driving,
-  current positive when discharging); and the battery over the mechanical power while the motor
-  drives hard is ~1.05-1.6 (drive-unit losses, auxiliaries).
+  current positive when discharging); and the battery power net of the logged auxiliaries over
+  the mechanical power while the motor drives hard is ~1.05-1.3 (the drive unit's losses).
 - ``aux_power``: the logged auxiliary power's drive median within an EV's range (a kW signal
   read as W is 1000 times too small);
 - ``ambient_temperature`` / ``ambient_pressure``: a logged value's drive median within the
@@ -242,12 +242,15 @@ def check_torque_sign(drive: str, frame: pd.DataFrame, p: UnitCheckParams) -> Ch
 
 
 def check_battery_power(drive: str, frame: pd.DataFrame, p: UnitCheckParams,
-                        mechanical_power_ok: bool = True) -> CheckResult:
+                        mechanical_power_ok: bool = True,
+                        motor_speed_derived: bool = False) -> CheckResult:
     """The battery power's sign while the car speeds up (negative = the battery current's sign
     is inverted: the raw-data contract's current is positive when discharging), then, with a
-    trusted ``mechanical_power_ok``, its size: the median battery over mechanical power while
-    the motor drives with more than ``min_traction_power_w``, outside ``power_ratio_range`` a
-    scale to check (value: that ratio, -)."""
+    trusted ``mechanical_power_ok``, its size: the median of the battery power net of the logged
+    auxiliaries over the mechanical power while the motor drives with more than
+    ``min_traction_power_w`` (the drive unit's input over its output, ~1.05-1.3), outside
+    ``power_ratio_range`` a scale to check (value: that ratio, -). ``motor_speed_derived``: the
+    motor speed comes from the vehicle speed, so a speed in mph shows here (x 1.6)."""
     if not np.isfinite(frame["battery_power_w"].to_numpy(dtype=float)).any():
         return CheckResult("battery_power", np.nan, 0, NOT_LOGGED)
     median_w, n_up = _median_while_speeding_up(frame, "battery_power_w", p)
@@ -261,9 +264,11 @@ def check_battery_power(drive: str, frame: pd.DataFrame, p: UnitCheckParams,
             f"drive. Invert the scale of hv_battery_current in {MAPS} (`scale: -1`, or no scale "
             "where it is -1) and run again."))
     mech = frame["mechanical_power_w"].to_numpy(dtype=float)
+    batt = frame["battery_power_w"].to_numpy(dtype=float)
+    aux = frame["aux_power_w"].to_numpy(dtype=float)
     with np.errstate(invalid="ignore"):
         qualifies = mech > p.min_traction_power_w
-    ratio, n = median_ratio(frame["battery_power_w"].to_numpy(dtype=float), mech, qualifies,
+    ratio, n = median_ratio(np.where(np.isfinite(aux), batt - aux, batt), mech, qualifies,
                             p.min_samples)
     if not mechanical_power_ok or not np.isfinite(ratio):
         return CheckResult("battery_power", np.nan, n_up,
@@ -271,11 +276,15 @@ def check_battery_power(drive: str, frame: pd.DataFrame, p: UnitCheckParams,
     lo, hi = p.power_ratio_range
     if lo <= ratio <= hi:
         return CheckResult("battery_power", ratio, n, "ok")
+    mph = (" The motor speed is derived from vehicle_speed on this drive, so a vehicle_speed in "
+           f"mph read as km/h would show as this ratio {KMH_PER_MPH:g} times too high."
+           if motor_speed_derived else "")
     return CheckResult("battery_power", ratio, n, "inconsistent", (), (
-        f"drive {drive}: the battery power is {ratio:.2f} x the mechanical power while the "
-        f"motor drives (median of {n} samples; expected {lo:g}-{hi:g}). Check the scales and "
-        f"signs of hv_battery_current, hv_battery_voltage, rear_motor_torque and engine_rpm in "
-        f"{MAPS}; the drive is used as logged."))
+        f"drive {drive}: the battery power less the logged auxiliaries is {ratio:.2f} x the "
+        f"mechanical power while the motor drives above {p.min_traction_power_w / 1000:g} kW "
+        f"(median of {n} samples; a drive unit gives {lo:g}-{hi:g}).{mph} Check the scales and "
+        "signs of vehicle_speed, hv_battery_current, hv_battery_voltage, rear_motor_torque and "
+        f"engine_rpm in {MAPS}; the drive is used as logged."))
 
 
 def check_ambient(drive: str, frame: pd.DataFrame, filled: list[str]) -> list[CheckResult]:
@@ -354,7 +363,8 @@ def check_drive(drive: str, frame: pd.DataFrame, wheel_radius_m: float, motor_sp
         gnss = replace(gnss, problem="")  # one sentence for the drive
     torque = check_torque_sign(drive, frame, p)
     battery = check_battery_power(drive, frame, p,
-                                  mechanical_power_ok=not (motor.remove or torque.remove))
+                                  mechanical_power_ok=not (motor.remove or torque.remove),
+                                  motor_speed_derived=not motor_speed_logged)
     return [motor, gnss, torque, battery, check_auxiliary_power(drive, frame, p),
             *check_ambient(drive, frame, filled or [])]
 
