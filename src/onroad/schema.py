@@ -87,6 +87,9 @@ AMBIENT_FROM_DRIVES_YML: dict[str, str] = {
 """Ambient signals that drives.yml may fill (canonical name -> drives.yml key, which is also
 the primary column) when the drive does not log them; a logged signal wins."""
 IMU_SIGNALS: tuple[str, ...] = ("speed_gnss", "pitch", "altitude", "latitude", "longitude", "accel_x")
+IMU_UNITS: dict[str, str] = {"speed_gnss": "km/h", "pitch": "deg", "altitude": "m",
+                             "latitude": "deg", "longitude": "deg", "accel_x": "m/s^2"}
+"""Units of the IMU/GNSS signals (raw-data contract)."""
 
 ENUM_SIGNALS: dict[str, tuple[str, ...]] = {
     "suspension_level": ("very_low", "low", "medium", "high"),

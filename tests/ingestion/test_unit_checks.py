@@ -296,3 +296,22 @@ def test_an_auxiliary_power_in_kw_read_as_w_is_removed_and_a_mostly_idle_heater_
     assert found["aux_power"].verdict == "ok" and out["aux_power_w"].eq(heater).all()
     found, _ = checks(drive_frame().assign(aux_power_w=350e3))  # W scaled by 1000
     assert found["aux_power"].verdict == "dcdc_power_hv W scaled as kW"
+
+
+def test_a_header_in_mph_converts_its_column_and_the_report_says_so(tmp_path):
+    """``Speed [mph]`` mapped without a scale: read as mph (the drive passes the speed check
+    against the motor speed), and the report's unit_problem names the conversion."""
+    root = _campaign(tmp_path, {"trip": KMH_PER_MPH})
+    table = pd.read_csv(root / "decoded" / "trip.csv").rename(columns={"vehicle_speed": "Speed [mph]"})
+    table.to_csv(root / "decoded" / "trip.csv", index=False)
+    (root / "decoded" / "columns.yml").write_text(yaml.safe_dump({"signals": {
+        "vehicle_speed": {"column": "Speed [mph]"},
+        **{c: {"column": c} for c in ("engine_rpm", "gear_selected", "rear_motor_torque",
+                                       "hv_battery_current", "hv_battery_voltage")}}}))
+    out = run_nodes(root)
+    row = out["ingestion_report"].set_index("drive").loc["trip"]
+    assert row["status"] == "ok" and row["unit_status"] == "ok"
+    assert row["speed_ratio_motor"] == pytest.approx(1.0, rel=1e-3)
+    assert "'mph'" in row["unit_problem"] and "converted to km/h" in row["unit_problem"]
+    assert "converted to km/h" in out["decode_log"].set_index("drive").loc["trip", "unit_notes"]
+    assert out["drives_primary"]["vehicle_speed_kmh"].max() == pytest.approx(90.0, rel=1e-3)

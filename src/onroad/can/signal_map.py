@@ -6,6 +6,11 @@ A map entry is either ``"Message.Signal"`` or a dict
 (``canonical = dbc_physical * scale + offset``); ``values`` renames an enumeration's values to
 the canonical names. Without a map (or for names the map leaves out), a canonical name is
 looked up as a DBC signal name.
+
+The DBC's unit of a signal counts (:func:`with_dbc_units`): a map entry that sets neither
+``scale`` nor ``offset`` for a signal whose DBC unit is another unit of the same quantity
+(``mph``, ``rad/s``, ``kW``, ``hPa``, ``K``) is converted by that unit; an explicit
+``scale``/``offset`` is the user's word and is kept.
 """
 
 from __future__ import annotations
@@ -20,6 +25,7 @@ import pydantic
 import yaml
 
 from onroad.can.errors import SignalMapError
+from onroad.physics.unit_labels import disagreement_sentence, label_agrees, label_conversion
 
 CANONICAL_UNITS: dict[str, str] = {
     "vehicle_speed": "km/h",
@@ -250,3 +256,55 @@ def close_signal_names(name: str, dbs: Sequence[cantools.database.Database], n: 
     low = [h.lower() for h in hints]
     close += [s for s in by_name if s not in close and any(h in s.lower() for h in low)]
     return [full for s in close[:n] for full in by_name[s]][:n]
+
+
+def with_dbc_units(
+    refs: Mapping[str, SignalRef], dbs: Sequence[cantools.database.Database]
+) -> tuple[dict[str, SignalRef], dict[str, str]]:
+    """The map entries with the conversion their DBC unit asks for, and a sentence per signal.
+
+    For a canonical signal with a physical unit (:data:`CANONICAL_UNITS`) whose DBC signal has
+    a unit and no value table:
+
+    * entry without ``scale``/``offset``, DBC unit another unit of the quantity (``mph`` for
+      ``vehicle_speed``): the entry gets that conversion (``scale: 1.609344``), and a sentence
+      says so;
+    * entry with an explicit ``scale``/``offset``: kept. If it disagrees with the DBC unit's
+      conversion (:func:`~onroad.physics.unit_labels.label_agrees`: ``kW`` with ``scale: -1``,
+      ``km/h`` with ``scale: 0.621371``; ``scale: -1000`` agrees), a sentence names both;
+      ``scale: 1.0`` says "the values are canonical whatever the DBC says", silently;
+    * DBC unit that is no unit known for the quantity (``furlong/h``): kept as canonical, a
+      sentence says what to set if that is wrong.
+
+    Returns:
+        (canonical name -> :class:`SignalRef`, canonical name -> sentence).
+    """
+    out: dict[str, SignalRef] = {}
+    notes: dict[str, str] = {}
+    for canonical, ref in refs.items():
+        out[canonical] = ref
+        unit = CANONICAL_UNITS.get(canonical, "")
+        _msg, sig = check_ref(ref, dbs, canonical, "DBC units")
+        conv = label_conversion(unit, sig.unit)
+        if conv is None or sig.choices or ref.values:
+            continue
+        explicit = bool({"scale", "offset"} & ref.model_fields_set)
+        what = f"{canonical} ({ref.source}) is in {conv.label!r} in the DBC"
+        if not conv.known:
+            after = " after the scale/offset of signal_map.yml" if explicit else ""
+            notes[canonical] = (
+                f"{what}, which is no unit onroad knows for {unit}: its values are taken as "
+                f"{unit}{after}. If they are not, set `scale`/`offset` for {canonical} in "
+                "signal_map.yml.")
+        elif explicit:
+            if label_agrees(ref.scale, ref.offset, conv):
+                continue
+            notes[canonical] = disagreement_sentence(what, "signal_map.yml", ref.scale,
+                                                     ref.offset, conv)
+        elif not conv.is_identity:
+            out[canonical] = ref.model_copy(update={"scale": conv.scale, "offset": conv.offset})
+            notes[canonical] = (
+                f"{what}: converted to {unit} (scale {conv.scale:g}, offset {conv.offset:g}). "
+                f"If the DBC's unit is wrong, set `scale: 1.0` for {canonical} in "
+                "signal_map.yml.")
+    return out, notes

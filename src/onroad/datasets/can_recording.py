@@ -35,7 +35,7 @@ from onroad.can.dbc import load_dbcs
 from onroad.can.decode import DecodedSignal, VectorDecoder
 from onroad.can.errors import RecordingError
 from onroad.can.io import read_recording
-from onroad.can.signal_map import SignalRef, resolve_signal_map
+from onroad.can.signal_map import SignalRef, resolve_signal_map, with_dbc_units
 from onroad.schema import CAN_SIGNALS
 
 
@@ -54,6 +54,8 @@ class DecodedRecording:
         start_time_s: time of the first frame in the file (Unix s, logger clock), None if empty.
         dropped: canonical name -> why its signal_map.yml entry was dropped (only with
             ``on_bad_map_entry="drop"``; the one-paragraph :class:`SignalMapError` text).
+        unit_notes: canonical name -> the sentence on its DBC unit (converted by it, or in
+            disagreement with the map's scale, or unknown; :func:`with_dbc_units`).
     """
 
     path: str
@@ -64,6 +66,7 @@ class DecodedRecording:
     problem: str | None
     start_time_s: float | None
     dropped: dict[str, str] = field(default_factory=dict)
+    unit_notes: dict[str, str] = field(default_factory=dict)
 
 
 def _filepaths(spec: Any, what: str) -> list[str]:
@@ -144,6 +147,7 @@ class CanRecordingDataset(AbstractDataset[None, DecodedRecording]):
         path = _local(self._filepath)
         dbs = load_dbcs(self._dbc_paths)
         refs, dropped = self._refs(dbs)
+        refs, unit_notes = with_dbc_units(refs, dbs)
         decoder = VectorDecoder(dbs, refs)
         read = read_recording(path)
         t = read.frames.timestamp_s
@@ -156,6 +160,7 @@ class CanRecordingDataset(AbstractDataset[None, DecodedRecording]):
             problem=read.problem,
             start_time_s=float(t[0]) if len(t) else None,
             dropped=dropped,
+            unit_notes=unit_notes,
         )
 
     def save(self, data: None) -> None:

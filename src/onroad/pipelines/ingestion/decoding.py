@@ -31,6 +31,7 @@ from onroad.pipelines.ingestion.drive_log import (
     group_reasons,
     impossible_times_sentence,
     log_row,
+    note_units,
 )
 from onroad.pipelines.ingestion.tables import concat_long, read_columns, signals_to_long
 from onroad.schema import CAN_SIGNALS
@@ -139,6 +140,7 @@ def decode_recordings(can_files: LazyFiles, inventory: pd.DataFrame,
                 warned.add(name)
                 log.warning("%s is dropped for every CAN drive: %s", name, why)
         drop_signals(row, rec.dropped)
+        note_units(row, rec.unit_notes, warned, "can", log)
         sigs = _can_signals(rec)
         if SPEED not in sigs:
             if SPEED in rec.dropped:
@@ -190,6 +192,7 @@ def read_decoded_tables(decoded_files: LazyFiles, inventory: pd.DataFrame,
     p = params_block(RecordingParams, params, "recordings")
     spec = decoded_files.extras.get("spec")
     parts, logs = [], []
+    warned: set[str] = set()
     drives = inventory[inventory["source"] == "decoded"]
     for drive, file, known in _progress(list(zip(drives["drive"], drives["file"],
                                                  _problems(drives))), "decoded tables"):
@@ -203,7 +206,7 @@ def read_decoded_tables(decoded_files: LazyFiles, inventory: pd.DataFrame,
         try:
             table = decoded_files.load(drive)
             row["n_frames"] = len(table)
-            sigs, absolute, dropped = read_columns(table, spec, file, start)
+            sigs, absolute, dropped, notes = read_columns(table, spec, file, start)
         except Exception as exc:  # one bad drive never stops the campaign
             log.debug("drive %s: %s", drive, exc, exc_info=True)
             _exclude(row, _error_text(exc, file))
@@ -214,6 +217,7 @@ def read_decoded_tables(decoded_files: LazyFiles, inventory: pd.DataFrame,
                      "`start` for it; its absolute time is unknown (IMU alignment is refused)",
                      drive)
         drop_signals(row, dropped)
+        note_units(row, notes, warned, "decoded", log)
         if len(table) == 0:
             _exclude(row, f"{file} has no rows.")
             continue

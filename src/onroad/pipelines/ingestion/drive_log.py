@@ -22,11 +22,12 @@ STATUSES = ("ok", "partial", "excluded")
 DECODE_LOG_COLUMNS = ("drive", "source", "file", "status", "n_frames", "n_expected_frames",
                       "truncated", "problem", "origin_unix_s", "origin_absolute", "signals",
                       "signals_dropped", "n_impossible_timestamps", "speed_missing",
-                      "speed_hint")
+                      "speed_hint", "unit_notes")
 """Columns of ``decode_log``: ``status`` ok|partial|excluded, ``problem`` the sentences,
 ``signals_dropped`` the canonical signals left out (``;``), ``speed_missing`` True when the drive
 was excluded because no ``vehicle_speed`` is mapped/found (``speed_hint`` says where it was
-searched, with close matches)."""
+searched, with close matches), ``unit_notes`` the sentences on signals converted by the unit
+their DBC or column header names, or whose unit label disagrees with the map or is unknown."""
 
 
 def log_row(drive: str, source: str, file: str, **kw: Any) -> dict[str, Any]:
@@ -34,7 +35,7 @@ def log_row(drive: str, source: str, file: str, **kw: Any) -> dict[str, Any]:
     row = dict.fromkeys(DECODE_LOG_COLUMNS)
     row.update({"drive": drive, "source": source, "file": file, "status": "ok",
                 "truncated": False, "origin_absolute": True, "signals_dropped": "",
-                "n_impossible_timestamps": 0, "speed_missing": False}, **kw)
+                "n_impossible_timestamps": 0, "speed_missing": False, "unit_notes": ""}, **kw)
     return row
 
 
@@ -106,3 +107,14 @@ def group_reasons(rows: list[Mapping[str, Any]]) -> str:
         by_reason.setdefault(one_paragraph(r.get("problem") or "no reason recorded"),
                              []).append(name)
     return "; ".join(f"{', '.join(names)}: {reason}" for reason, names in by_reason.items())
+
+
+def note_units(row: dict[str, Any], notes: Mapping[str, str], warned: set[str], source: str,
+               logger: Any) -> None:
+    """Record the unit sentences of a drive's signals in its ``unit_notes``; each sentence is
+    logged once per campaign (``warned`` holds the ``source:signal`` keys already logged)."""
+    for name, text in notes.items():
+        row["unit_notes"] = f"{row['unit_notes']} {text}".strip()
+        if f"{source}:{name}" not in warned:
+            warned.add(f"{source}:{name}")
+            logger.warning("%s", text)

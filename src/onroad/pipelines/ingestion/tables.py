@@ -16,9 +16,16 @@ from collections.abc import Iterable, Mapping
 import numpy as np
 import pandas as pd
 
+from onroad.can.signal_map import CANONICAL_UNITS
 from onroad.config.columns import TIME_UNIT_TO_S, ColumnsSpec
 from onroad.datasets.errors import DecodedTableError
-from onroad.schema import ENUM_SIGNALS
+from onroad.physics.unit_labels import (
+    disagreement_sentence,
+    header_unit,
+    label_agrees,
+    label_conversion,
+)
+from onroad.schema import ENUM_SIGNALS, IMU_UNITS
 
 LONG_COLUMNS = ("drive", "signal", "time_s", "value", "text", "source")
 
@@ -225,11 +232,17 @@ def read_columns(
 
     Without a ``signals`` map, columns that already carry canonical names are used.
 
+    A header that names another unit of the signal's quantity in trailing brackets
+    (``"Speed [mph]"``) converts the column when columns.yml sets neither ``scale`` nor
+    ``offset`` (:func:`header_conversion`).
+
     Returns:
         (``name -> (time Unix s, values, source)``, whether the absolute origin is known,
-        dropped ``name -> one-paragraph reason``): a mapped column that is missing (the reason
-        lists the table's close matches, e.g. ``'Velocty [km/h]'`` for ``'Velocity [km/h]'``),
-        not numeric, or an enumeration with non-canonical names drops that signal only.
+        dropped ``name -> one-paragraph reason``, ``name -> sentence`` on a header unit that
+        converted the column or disagrees with columns.yml): a mapped column that is missing
+        (the reason lists the table's close matches, e.g. ``'Velocty [km/h]'`` for
+        ``'Velocity [km/h]'``), not numeric, or an enumeration with non-canonical names drops
+        that signal only.
 
     Raises:
         DecodedTableError: the time column is missing, not numeric or in another unit than
@@ -243,6 +256,7 @@ def read_columns(
     }
     out: dict[str, tuple[np.ndarray, np.ndarray, str]] = {}
     dropped: dict[str, str] = {}
+    notes: dict[str, str] = {}
     for name, ref in refs.items():
         missing = [c for c in ref.source_columns if c not in table.columns]
         if missing:
@@ -261,13 +275,47 @@ def read_columns(
             elif name in TEXT_ENUMS:
                 vals = _enum_text(table[ref.source_columns[0]], name, ref.source_columns[0], path)
             else:
+                scale, offset, note = header_conversion(name, ref)
+                if note:
+                    notes[name] = note
                 vals = sum(_numeric(table[c], c, path) for c in ref.source_columns)
-                vals = np.asarray(vals, dtype=float) * ref.scale + ref.offset
+                vals = np.asarray(vals, dtype=float) * scale + offset
         except DecodedTableError as exc:
             dropped[name] = str(exc)
             continue
         out[name] = (t, vals, "decoded:" + "+".join(ref.source_columns))
-    return out, absolute, dropped
+    return out, absolute, dropped, notes
+
+
+def header_conversion(name: str, ref) -> tuple[float, float, str | None]:
+    """``(scale, offset, sentence)`` of a numeric column map entry, from its header's unit.
+
+    Without an explicit ``scale``/``offset`` in columns.yml, headers whose trailing brackets
+    all name the same known unit of the signal's quantity other than the canonical one
+    (``"Speed [mph]"``) give that unit's conversion; an explicit scale is kept, with a sentence
+    when it disagrees with the header's unit (:func:`label_agrees`: ``[kW]`` with
+    ``scale: -1``, ``[km/h]`` with ``scale: 0.621371``; an explicit ``scale: 1.0`` overrides the
+    header silently). A bracket that is no known unit (``"Current (HV)"``) says nothing.
+    """
+    unit = CANONICAL_UNITS.get(name) or IMU_UNITS.get(name, "")
+    convs = [label_conversion(unit, header_unit(c)) for c in ref.source_columns]
+    known = {(c.scale, c.offset) for c in convs if c is not None and c.known}
+    if len(known) != 1 or len(convs) != sum(c is not None and c.known for c in convs):
+        return ref.scale, ref.offset, None
+    scale, offset = known.pop()
+    cols = ", ".join(repr(c) for c in ref.source_columns)
+    if {"scale", "offset"} & ref.model_fields_set:
+        if label_agrees(ref.scale, ref.offset, convs[0]):
+            return ref.scale, ref.offset, None
+        return ref.scale, ref.offset, disagreement_sentence(
+            f"{name} ({cols}): its header says {convs[0].label!r}", "decoded/columns.yml",
+            ref.scale, ref.offset, convs[0])
+    if (scale, offset) == (1.0, 0.0):
+        return ref.scale, ref.offset, None
+    return scale, offset, (
+        f"{name} ({cols}): its header says {convs[0].label!r}: converted to {unit} (scale "
+        f"{scale:g}, offset {offset:g}). If the header is wrong, set `scale: 1.0` for {name} in "
+        "decoded/columns.yml.")
 
 
 def apply_columns_spec(
@@ -276,7 +324,7 @@ def apply_columns_spec(
     """The strict form of :func:`read_columns`: ``name -> (time Unix s, values, source)`` and
     whether the absolute origin is known; any signal that :func:`read_columns` would drop is a
     :class:`DecodedTableError` (its reason, with close matches)."""
-    out, absolute, dropped = read_columns(table, spec, path, start_unix_s)
+    out, absolute, dropped, _notes = read_columns(table, spec, path, start_unix_s)
     if dropped:
         raise DecodedTableError(next(iter(dropped.values())))
     return out, absolute
