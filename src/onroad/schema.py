@@ -97,6 +97,10 @@ ENUM_SIGNALS: dict[str, tuple[str, ...]] = {
 }
 """Enumerations and their canonical names (carried as strings in the primary table)."""
 
+TEXT_SIGNALS: tuple[str, ...] = (*ENUM_SIGNALS, "spoiler_level")
+"""Signals carried as text (the enumerations and ``spoiler_level``, whose names are the
+vehicle's); every other canonical signal is a number."""
+
 BOOLEAN_SIGNALS: tuple[str, ...] = ("gear_selected_neutral", "brake_pedal_activated")
 HELD_SIGNALS: tuple[str, ...] = (
     "gear_selected",

@@ -85,19 +85,19 @@ def test_a_dbc_speed_in_mph_decodes_to_kmh(blf, truth, texts):
     speed = rec.signals["vehicle_speed"]
     assert speed.unit == "km/h"
     np.testing.assert_allclose(speed.values, logged * KMH_PER_MPH, atol=0.01 * KMH_PER_MPH)
-    note = rec.unit_notes["vehicle_speed"]
+    note = rec.signal_notes["vehicle_speed"]
     assert "'mph'" in note and "converted to km/h (scale 1.60934" in note and "scale: 1.0" in note
-    assert set(rec.unit_notes) == {"vehicle_speed"}  # the other labels are canonical
+    assert set(rec.signal_notes) == {"vehicle_speed"}  # the other labels are canonical
     # the same DBC under the fixture's own labels: nothing converted, nothing said
     plain = _recording(blf, dbc_text, map_text)
     np.testing.assert_allclose(plain.signals["vehicle_speed"].values, logged, atol=0.01)
-    assert plain.unit_notes == {}
+    assert plain.signal_notes == {}
     # an explicit scale is the user's word: kept, and silent
     kept = _recording(blf, mph_dbc, map_text.replace(
         "vehicle_speed: ESP_21.ESP_v_Signal",
         "vehicle_speed: {message: ESP_21, signal: ESP_v_Signal, scale: 1.0}"))
     np.testing.assert_allclose(kept.signals["vehicle_speed"].values, logged, atol=0.01)
-    assert "vehicle_speed" not in kept.unit_notes
+    assert "vehicle_speed" not in kept.signal_notes
 
 
 def test_an_explicit_scale_against_the_dbc_unit_and_an_unknown_label_are_named(blf, truth, texts):
@@ -109,17 +109,17 @@ def test_an_explicit_scale_against_the_dbc_unit_and_an_unknown_label_are_named(b
         "dcdc_power_hv: {message: DCDC_01, signal: DCDC_Leistung, scale: -1.0}"))
     np.testing.assert_allclose(rec.signals["dcdc_power_hv"].values,
                                -truth["DCDC_01"]["DCDC_Leistung"], atol=2.0)  # as the map says
-    assert "'kW'" in rec.unit_notes["dcdc_power_hv"]
-    assert "scale 1000" in rec.unit_notes["dcdc_power_hv"]
-    assert "sets scale -1" in rec.unit_notes["dcdc_power_hv"]
-    assert "no unit onroad knows for km/h" in rec.unit_notes["vehicle_speed"]
+    assert "'kW'" in rec.signal_notes["dcdc_power_hv"]
+    assert "scale 1000" in rec.signal_notes["dcdc_power_hv"]
+    assert "sets scale -1" in rec.signal_notes["dcdc_power_hv"]
+    assert "no unit onroad knows for km/h" in rec.signal_notes["vehicle_speed"]
     np.testing.assert_allclose(rec.signals["vehicle_speed"].values,
                                truth["ESP_21"]["ESP_v_Signal"], atol=0.01)
     # a sign with the right size agrees with the label: no sentence
     signed = _recording(blf, dbc, map_text.replace(
         "dcdc_power_hv: DCDC_01.DCDC_Leistung",
         "dcdc_power_hv: {message: DCDC_01, signal: DCDC_Leistung, scale: -1000.0}"))
-    assert "dcdc_power_hv" not in signed.unit_notes
+    assert "dcdc_power_hv" not in signed.signal_notes
 
 
 def test_table_headers_convert_or_name_a_scale_that_does_not_fit():

@@ -74,3 +74,20 @@ def test_long_round_trip_keeps_values_and_order():
     assert back["vehicle_speed"][0].tolist() == pytest.approx(t.tolist())  # logged order kept
     assert list(back["drive_mode"][1]) == ["normal", None, "sport", "sport"]
     assert long_to_signals(long[long["drive"] == "y"])["vehicle_speed"][1].tolist() == [1.0] * 4
+
+
+def test_numeric_signals_from_text_columns_are_numbers():
+    """A boolean written as True/False text, and a gear lever mapped with `values:` to a
+    boolean and to gears, come out as numbers (the 10 Hz table cannot hold names there)."""
+    table = pd.DataFrame({"time": [0.0, 0.1, 0.2, 0.3], "v": [10.0, 11.0, 12.0, 13.0],
+                          "brake": ["True", "False", "false", "TRUE"],
+                          "lever": ["P", "N", "D", "SNA"]})
+    spec = parse_columns({"time": {"column": "time", "unit": "s", "origin": "unix"}, "signals": {
+        "vehicle_speed": {"column": "v"}, "brake_pedal_activated": {"column": "brake"},
+        "gear_selected_neutral": {"column": "lever", "values": {"N": True, "P": False,
+                                                                "D": "false"}},
+        "gear_selected": {"column": "lever", "values": {"D": 1}}}})
+    sigs, _ = apply_columns_spec(table, spec, "d.csv", None)
+    assert sigs["brake_pedal_activated"][1].tolist() == [1.0, 0.0, 0.0, 1.0]
+    np.testing.assert_array_equal(sigs["gear_selected_neutral"][1], [0.0, 1.0, 0.0, np.nan])
+    np.testing.assert_array_equal(sigs["gear_selected"][1], [np.nan, np.nan, 1.0, np.nan])

@@ -313,5 +313,5 @@ def test_a_header_in_mph_converts_its_column_and_the_report_says_so(tmp_path):
     assert row["status"] == "ok" and row["unit_status"] == "ok"
     assert row["speed_ratio_motor"] == pytest.approx(1.0, rel=1e-3)
     assert "'mph'" in row["unit_problem"] and "converted to km/h" in row["unit_problem"]
-    assert "converted to km/h" in out["decode_log"].set_index("drive").loc["trip", "unit_notes"]
+    assert "converted to km/h" in out["decode_log"].set_index("drive").loc["trip", "signal_notes"]
     assert out["drives_primary"]["vehicle_speed_kmh"].max() == pytest.approx(90.0, rel=1e-3)

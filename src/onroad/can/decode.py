@@ -6,6 +6,11 @@ the DBC scale/offset and the map's scale/offset — never a Python call per fram
 (VAL_ tables, or the map's ``values``) are looked up once per distinct raw value. cantools
 parses the DBC and is the reference the tests compare with (``db.decode_message``).
 
+A value table (VAL_) names the values of the canonical enumerations; for the numeric
+canonical signals it only marks codes (``4095 "SNA"`` becomes NaN, a gear signal's ``"Gang_1"``
+gear 1; :mod:`onroad.can.value_tables`), and :attr:`VectorDecoder.notes` says which samples that
+leaves out.
+
 Frames too short for a signal (DLC smaller than the signal's last byte) are skipped for that
 signal, as cantools refuses to decode them. Multiplexed signals are decoded from the frames
 whose multiplexer value selects them.
@@ -22,6 +27,7 @@ import numpy as np
 from onroad.can.frames import FrameBatch
 from onroad.can.layout import SignalLayout, extract_raw, raw_to_number, signal_layout
 from onroad.can.signal_map import CANONICAL_UNITS, SignalRef, check_ref
+from onroad.can.value_tables import codes_sentence, is_numeric_canonical, numeric_codes
 
 
 @dataclass
@@ -59,6 +65,7 @@ class _Plan:
     scale: float
     offset: float
     names: dict[int, str | None] | None  # raw value -> canonical name, for enumerations
+    codes: dict[int, float] | None  # raw value -> canonical value, for numbers with a VAL_
     unit: str
     mux: tuple[SignalLayout, frozenset[int]] | None
 
@@ -72,10 +79,38 @@ def _enum_table(sig, ref: SignalRef) -> dict[int, str | None] | None:
         if isinstance(key, str):
             for raw, name in choices.items():
                 if name == key:
-                    table[raw] = canonical
+                    table[raw] = str(canonical)
         else:
-            table[int(key)] = canonical
+            table[int(key)] = str(canonical)
     return table
+
+
+def value_plan(canonical: str, sig, ref: SignalRef
+               ) -> tuple[dict[int, str | None] | None, dict[int, float] | None, str | None]:
+    """How the values of ``sig`` are decoded for ``canonical``: ``(names, codes, sentence)``.
+
+    ``names`` (raw -> name) for an enumeration (a canonical text signal, or a name outside the
+    raw-data contract, with a VAL_ table or the map's ``values``); ``codes`` (raw -> value
+    replacing the decoded number) for a numeric canonical signal with one
+    (:func:`onroad.can.value_tables.numeric_codes`), with the sentence when codes become NaN.
+    """
+    table = _enum_table(sig, ref)
+    if table is None or not is_numeric_canonical(canonical, CANONICAL_UNITS):
+        return table, None, None
+    codes = numeric_codes(canonical, sig, table, bool(ref.values))
+    return None, codes, codes_sentence(canonical, ref.source, table, codes, bool(ref.values))
+
+
+def physical_values(number: np.ndarray, sig_scale: float, sig_offset: float, ref: SignalRef,
+                    codes: dict[int, float] | None) -> np.ndarray:
+    """Canonical values of raw field values: the DBC's scale/offset, then the map's, then the
+    value table's ``codes`` (which are canonical already)."""
+    phys = number.astype(np.float64) * sig_scale + sig_offset
+    if ref.scale != 1.0 or ref.offset != 0.0:
+        phys = phys * ref.scale + ref.offset
+    for raw, value in (codes or {}).items():
+        phys[number == raw] = value
+    return phys
 
 
 class VectorDecoder:
@@ -83,6 +118,8 @@ class VectorDecoder:
 
     def __init__(self, dbs: Sequence[cantools.database.Database], refs: Mapping[str, SignalRef]):
         self._by_key: dict[int, list[_Plan]] = {}
+        self.notes: dict[str, str] = {}
+        """canonical name -> the sentence on the samples its value table leaves out."""
         for canonical, ref in refs.items():
             msg, sig = check_ref(ref, dbs, canonical, "VectorDecoder")
             layout = signal_layout(msg.name, sig)
@@ -91,8 +128,11 @@ class VectorDecoder:
                 mux_sig = next(s for s in msg.signals if s.is_multiplexer and s.name == sig.multiplexer_signal)
                 mux = (signal_layout(msg.name, mux_sig), frozenset(int(i) for i in sig.multiplexer_ids))
             unit = CANONICAL_UNITS.get(canonical, sig.unit or "")
+            names, codes, sentence = value_plan(canonical, sig, ref)
+            if sentence:
+                self.notes[canonical] = sentence
             plan = _Plan(canonical, ref, layout, float(sig.scale), float(sig.offset),
-                         _enum_table(sig, ref), unit, mux)
+                         names, codes, unit, mux)
             self._by_key.setdefault(self._key(msg.frame_id, msg.is_extended_frame), []).append(plan)
 
     @staticmethod
@@ -133,7 +173,4 @@ class VectorDecoder:
             names = np.empty(len(uniq), dtype=object)
             names[:] = [plan.names.get(int(u)) for u in uniq]
             return names[inverse.reshape(-1)]
-        phys = number.astype(np.float64) * plan.scale + plan.offset
-        if plan.ref.scale != 1.0 or plan.ref.offset != 0.0:
-            phys = phys * plan.ref.scale + plan.ref.offset
-        return phys
+        return physical_values(number, plan.scale, plan.offset, plan.ref, plan.codes)

@@ -27,7 +27,7 @@ from asammdf import MDF, Signal, Source
 from asammdf.blocks.v4_constants import BUS_TYPE_CAN, FLAG_CG_BUS_EVENT, SOURCE_BUS
 from can.util import len2dlc
 
-from onroad.can.decode import DecodedSignal, _enum_table
+from onroad.can.decode import DecodedSignal, physical_values, value_plan
 from onroad.can.errors import RecordingError
 from onroad.can.frames import CLASSIC_WIDTH, FD_WIDTH, FrameBatch
 from onroad.can.signal_map import CANONICAL_UNITS, SignalRef, check_ref
@@ -243,7 +243,7 @@ def decode_bus_logging(
                 continue
             s = out.get(ref.signal, group, raw=True)
             t = start_s + np.asarray(s.timestamps, dtype=np.float64)
-            table = _enum_table(sig, ref)
+            table, codes, _sentence = value_plan(canonical, sig, ref)
             raw = np.asarray(s.samples)
             if table is not None:
                 uniq, inverse = np.unique(raw.astype(np.int64), return_inverse=True)
@@ -251,9 +251,7 @@ def decode_bus_logging(
                 names[:] = [table.get(int(u)) for u in uniq]
                 values = names[inverse.reshape(-1)]
             else:
-                values = raw.astype(np.float64) * float(sig.scale) + float(sig.offset)
-                if ref.scale != 1.0 or ref.offset != 0.0:
-                    values = values * ref.scale + ref.offset
+                values = physical_values(raw, float(sig.scale), float(sig.offset), ref, codes)
             result[canonical] = DecodedSignal(t, values, unit, ref.source)
         return result
     finally:

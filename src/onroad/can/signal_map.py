@@ -25,6 +25,7 @@ import pydantic
 import yaml
 
 from onroad.can.errors import SignalMapError
+from onroad.can.value_tables import is_numeric_canonical
 from onroad.physics.unit_labels import disagreement_sentence, label_agrees, label_conversion
 
 CANONICAL_UNITS: dict[str, str] = {
@@ -62,7 +63,7 @@ class SignalRef(pydantic.BaseModel):
     signal: str
     scale: float = 1.0
     offset: float = 0.0
-    values: dict[int | str, str] | None = None
+    values: dict[int | str, str | bool | int | float] | None = None
 
     @property
     def source(self) -> str:
@@ -263,8 +264,8 @@ def with_dbc_units(
 ) -> tuple[dict[str, SignalRef], dict[str, str]]:
     """The map entries with the conversion their DBC unit asks for, and a sentence per signal.
 
-    For a canonical signal with a physical unit (:data:`CANONICAL_UNITS`) whose DBC signal has
-    a unit and no value table:
+    For a numeric canonical signal with a physical unit (:data:`CANONICAL_UNITS`; a value
+    table only marks codes there, :mod:`onroad.can.value_tables`) whose DBC signal has a unit:
 
     * entry without ``scale``/``offset``, DBC unit another unit of the quantity (``mph`` for
       ``vehicle_speed``): the entry gets that conversion (``scale: 1.609344``), and a sentence
@@ -286,8 +287,8 @@ def with_dbc_units(
         unit = CANONICAL_UNITS.get(canonical, "")
         _msg, sig = check_ref(ref, dbs, canonical, "DBC units")
         conv = label_conversion(unit, sig.unit)
-        if conv is None or sig.choices or ref.values:
-            continue
+        if conv is None or not is_numeric_canonical(canonical, CANONICAL_UNITS):
+            continue  # no unit, or decoded as names (onroad.can.value_tables)
         explicit = bool({"scale", "offset"} & ref.model_fields_set)
         what = f"{canonical} ({ref.source}) is in {conv.label!r} in the DBC"
         if not conv.known:

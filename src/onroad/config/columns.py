@@ -65,7 +65,7 @@ class ColumnRef(BaseModel):
     columns: list[str] | None = None
     scale: float = 1.0
     offset: float = 0.0
-    values: dict[int | str, str] | None = None
+    values: dict[int | str, str | bool | int | float] | None = None
 
     @model_validator(mode="after")
     def _one_source(self) -> "ColumnRef":

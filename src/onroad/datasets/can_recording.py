@@ -54,8 +54,10 @@ class DecodedRecording:
         start_time_s: time of the first frame in the file (Unix s, logger clock), None if empty.
         dropped: canonical name -> why its signal_map.yml entry was dropped (only with
             ``on_bad_map_entry="drop"``; the one-paragraph :class:`SignalMapError` text).
-        unit_notes: canonical name -> the sentence on its DBC unit (converted by it, or in
-            disagreement with the map's scale, or unknown; :func:`with_dbc_units`).
+        signal_notes: canonical name -> the sentences on how it was decoded: its DBC unit
+            (converted by it, in disagreement with the map's scale, or unknown;
+            :func:`with_dbc_units`) and the samples its value table leaves out
+            (:attr:`VectorDecoder.notes`).
     """
 
     path: str
@@ -66,7 +68,7 @@ class DecodedRecording:
     problem: str | None
     start_time_s: float | None
     dropped: dict[str, str] = field(default_factory=dict)
-    unit_notes: dict[str, str] = field(default_factory=dict)
+    signal_notes: dict[str, str] = field(default_factory=dict)
 
 
 def _filepaths(spec: Any, what: str) -> list[str]:
@@ -147,8 +149,10 @@ class CanRecordingDataset(AbstractDataset[None, DecodedRecording]):
         path = _local(self._filepath)
         dbs = load_dbcs(self._dbc_paths)
         refs, dropped = self._refs(dbs)
-        refs, unit_notes = with_dbc_units(refs, dbs)
+        refs, signal_notes = with_dbc_units(refs, dbs)
         decoder = VectorDecoder(dbs, refs)
+        signal_notes = {**signal_notes, **{k: f"{signal_notes[k]} {v}" if k in signal_notes
+                                           else v for k, v in decoder.notes.items()}}
         read = read_recording(path)
         t = read.frames.timestamp_s
         return DecodedRecording(
@@ -160,7 +164,7 @@ class CanRecordingDataset(AbstractDataset[None, DecodedRecording]):
             problem=read.problem,
             start_time_s=float(t[0]) if len(t) else None,
             dropped=dropped,
-            unit_notes=unit_notes,
+            signal_notes=signal_notes,
         )
 
     def save(self, data: None) -> None:

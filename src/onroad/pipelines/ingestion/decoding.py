@@ -31,7 +31,7 @@ from onroad.pipelines.ingestion.drive_log import (
     group_reasons,
     impossible_times_sentence,
     log_row,
-    note_units,
+    note_signals,
 )
 from onroad.pipelines.ingestion.tables import concat_long, read_columns, signals_to_long
 from onroad.schema import CAN_SIGNALS
@@ -140,7 +140,7 @@ def decode_recordings(can_files: LazyFiles, inventory: pd.DataFrame,
                 warned.add(name)
                 log.warning("%s is dropped for every CAN drive: %s", name, why)
         drop_signals(row, rec.dropped)
-        note_units(row, rec.unit_notes, warned, "can", log)
+        note_signals(row, rec.signal_notes, warned, "can", log)
         sigs = _can_signals(rec)
         if SPEED not in sigs:
             if SPEED in rec.dropped:
@@ -217,7 +217,7 @@ def read_decoded_tables(decoded_files: LazyFiles, inventory: pd.DataFrame,
                      "`start` for it; its absolute time is unknown (IMU alignment is refused)",
                      drive)
         drop_signals(row, dropped)
-        note_units(row, notes, warned, "decoded", log)
+        note_signals(row, notes, warned, "decoded", log)
         if len(table) == 0:
             _exclude(row, f"{file} has no rows.")
             continue

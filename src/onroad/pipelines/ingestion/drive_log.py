@@ -22,12 +22,13 @@ STATUSES = ("ok", "partial", "excluded")
 DECODE_LOG_COLUMNS = ("drive", "source", "file", "status", "n_frames", "n_expected_frames",
                       "truncated", "problem", "origin_unix_s", "origin_absolute", "signals",
                       "signals_dropped", "n_impossible_timestamps", "speed_missing",
-                      "speed_hint", "unit_notes")
+                      "speed_hint", "signal_notes")
 """Columns of ``decode_log``: ``status`` ok|partial|excluded, ``problem`` the sentences,
 ``signals_dropped`` the canonical signals left out (``;``), ``speed_missing`` True when the drive
 was excluded because no ``vehicle_speed`` is mapped/found (``speed_hint`` says where it was
-searched, with close matches), ``unit_notes`` the sentences on signals converted by the unit
-their DBC or column header names, or whose unit label disagrees with the map or is unknown."""
+searched, with close matches), ``signal_notes`` the sentences on how signals were decoded:
+converted by the unit their DBC or column header names, a unit label that disagrees with the
+map or is unknown, the codes a DBC value table leaves out."""
 
 
 def log_row(drive: str, source: str, file: str, **kw: Any) -> dict[str, Any]:
@@ -35,7 +36,7 @@ def log_row(drive: str, source: str, file: str, **kw: Any) -> dict[str, Any]:
     row = dict.fromkeys(DECODE_LOG_COLUMNS)
     row.update({"drive": drive, "source": source, "file": file, "status": "ok",
                 "truncated": False, "origin_absolute": True, "signals_dropped": "",
-                "n_impossible_timestamps": 0, "speed_missing": False, "unit_notes": ""}, **kw)
+                "n_impossible_timestamps": 0, "speed_missing": False, "signal_notes": ""}, **kw)
     return row
 
 
@@ -109,12 +110,12 @@ def group_reasons(rows: list[Mapping[str, Any]]) -> str:
     return "; ".join(f"{', '.join(names)}: {reason}" for reason, names in by_reason.items())
 
 
-def note_units(row: dict[str, Any], notes: Mapping[str, str], warned: set[str], source: str,
+def note_signals(row: dict[str, Any], notes: Mapping[str, str], warned: set[str], source: str,
                logger: Any) -> None:
-    """Record the unit sentences of a drive's signals in its ``unit_notes``; each sentence is
+    """Record the decoding sentences of a drive's signals in its ``signal_notes``; each one is
     logged once per campaign (``warned`` holds the ``source:signal`` keys already logged)."""
     for name, text in notes.items():
-        row["unit_notes"] = f"{row['unit_notes']} {text}".strip()
+        row["signal_notes"] = f"{row['signal_notes']} {text}".strip()
         if f"{source}:{name}" not in warned:
             warned.add(f"{source}:{name}")
             logger.warning("%s", text)

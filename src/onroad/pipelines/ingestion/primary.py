@@ -24,12 +24,12 @@ from onroad.schema import (
     HELD_SIGNALS,
     IMU_SIGNALS,
     PRIMARY_COLUMNS,
+    TEXT_SIGNALS,
 )
 from onroad.signals.derivatives import acceleration_mps2
 from onroad.pipelines.ingestion.steering import centred_steering
 from onroad.signals.resample import ResampledDrive
 
-TEXT_SIGNALS: tuple[str, ...] = ("suspension_level", "drive_mode", "spoiler_level")
 HELD: frozenset[str] = frozenset((*HELD_SIGNALS, *ENUM_SIGNALS, *BOOLEAN_SIGNALS))
 META_FILLABLE: tuple[str, ...] = (*TEXT_SIGNALS, *AMBIENT_FROM_DRIVES_YML)
 """Signals that drives.yml may supply when a recording lacks them (text signals under their

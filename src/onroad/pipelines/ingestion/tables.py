@@ -17,6 +17,7 @@ import numpy as np
 import pandas as pd
 
 from onroad.can.signal_map import CANONICAL_UNITS
+from onroad.can.value_tables import as_number
 from onroad.config.columns import TIME_UNIT_TO_S, ColumnsSpec
 from onroad.datasets.errors import DecodedTableError
 from onroad.physics.unit_labels import (
@@ -25,7 +26,7 @@ from onroad.physics.unit_labels import (
     label_agrees,
     label_conversion,
 )
-from onroad.schema import ENUM_SIGNALS, IMU_UNITS
+from onroad.schema import ENUM_SIGNALS, IMU_UNITS, TEXT_SIGNALS
 
 LONG_COLUMNS = ("drive", "signal", "time_s", "value", "text", "source")
 
@@ -130,6 +131,10 @@ def _numeric(series: pd.Series, column: str, path: str) -> np.ndarray:
         return series.to_numpy(dtype=float, na_value=np.nan)
     conv = pd.to_numeric(series, errors="coerce")
     bad = series.notna() & conv.isna()
+    if bad.any():  # true/false text (a boolean written by a spreadsheet or pandas)
+        flags = series[bad].astype(str).str.strip().str.lower().map({"true": 1.0, "false": 0.0})
+        conv = conv.where(~bad, flags.reindex(series.index))
+        bad = series.notna() & conv.isna()
     if bad.mean() > 0.5:
         example = series[bad].iloc[0]
         raise DecodedTableError(
@@ -138,9 +143,6 @@ def _numeric(series: pd.Series, column: str, path: str) -> np.ndarray:
             "column with `values:` if it is an enumeration."
         )
     return conv.to_numpy(dtype=float, na_value=np.nan)
-
-
-TEXT_ENUMS: tuple[str, ...] = (*ENUM_SIGNALS, "spoiler_level")
 
 
 def _enum_text(series: pd.Series, name: str, column: str, path: str) -> np.ndarray:
@@ -272,7 +274,10 @@ def read_columns(
                 lookup = {str(k): v for k, v in ref.values.items()}
                 vals = np.array([None if pd.isna(x) else lookup.get(str(x).removesuffix(".0"),
                                 lookup.get(str(x))) for x in raw], dtype=object)
-            elif name in TEXT_ENUMS:
+                if name not in TEXT_SIGNALS:  # a number: the map's names as numbers
+                    vals = np.array([np.nan if pd.isna(x) else as_number(x if v is None else v)
+                                     for x, v in zip(raw, vals)], dtype=float)
+            elif name in TEXT_SIGNALS:
                 vals = _enum_text(table[ref.source_columns[0]], name, ref.source_columns[0], path)
             else:
                 scale, offset, note = header_conversion(name, ref)

@@ -313,7 +313,7 @@ def build_ingestion_report(inventory: pd.DataFrame, decode_log: pd.DataFrame,
                 d["signals_dropped"]) else "",
             **{k: (e[k] if e is not None else v) for k, v in _DERIVE_DEFAULTS.items()},
         })
-        notes = str(d["unit_notes"]) if d is not None and pd.notna(d.get("unit_notes")) else ""
+        notes = str(d["signal_notes"]) if d is not None and pd.notna(d.get("signal_notes")) else ""
         if notes:  # a unit label that converted a signal, or disagrees with the map
             rows[-1]["unit_problem"] = f"{notes} {rows[-1]['unit_problem'] or ''}".strip()
     report = pd.DataFrame(rows, columns=[*REPORT_COLUMNS, *REPORT_EXTRA_COLUMNS])
