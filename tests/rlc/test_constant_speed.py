@@ -94,9 +94,11 @@ def test_the_torque_signals_gain_is_divided_out_with_the_campaigns_calibration(
         synthetic_primary, cruise_params, vehicle, gain):
     """A torque signal that reads ``gain`` x the shaft torque moves the wheel force by the same
     factor (2 % = ~13 N at 140 km/h). With the campaign's power calibration (k = gain, from a
-    logged motor speed) the estimate is the one from the true torque; a k that rests on a
-    derived motor speed is not used (it holds the wheel-speed bias too), and neither is a
-    calibration that was not applied."""
+    logged motor speed) the estimate is the one from the true torque. A k that rests on a
+    derived motor speed holds the wheel-speed bias too: with a CAN speed 1 % high it is
+    gain x 1.01, and the CAN speed's scale against the GNSS speed splits it (the estimate is
+    again the true one); without a GNSS speed it is not used, and neither is a calibration
+    that was not applied."""
     p = _known_drivetrain(copy.deepcopy(cruise_params["low"]))
     true_rl = RoadLoad.from_mapping(run(synthetic_primary, p, vehicle))
     off = synthetic_primary.assign(motor_torque_nm=synthetic_primary["motor_torque_nm"] * gain)
@@ -113,8 +115,17 @@ def test_the_torque_signals_gain_is_divided_out_with_the_campaigns_calibration(
     assert rmse_between_n(RoadLoad.from_mapping(model), true_rl) < 1.0
     forces = estimate(logged, upto="compute_traction_force")
     assert any("divided by the campaign's power calibration" in n for n in forces.notes)
-    for unusable in ({**logged, "speed_source": "derived"}, {**logged, "applied": False}):
-        assert rmse_between_n(RoadLoad.from_mapping(estimate(unusable)), raw) < 1e-6
+    biased = off.assign(vehicle_speed_kmh=off["vehicle_speed_kmh"] * 1.01)
+    derived = {**logged, "power_scale": gain * 1.01, "speed_source": "derived"}
+    split = CHAIN.run(biased, p, {"vehicle": vehicle, "drives_meta": {},
+                                  "power_calibration": derived})
+    assert rmse_between_n(RoadLoad.from_mapping(split), true_rl) < 1.0
+    no_gnss = off.assign(speed_gnss_kmh=np.nan)
+    for data, unusable in ((off, {**logged, "applied": False}), (no_gnss, derived)):
+        alone = CHAIN.run(data, p, {"vehicle": vehicle, "drives_meta": {}, "power_calibration": None})
+        used = CHAIN.run(data, p, {"vehicle": vehicle, "drives_meta": {},
+                                   "power_calibration": unusable})
+        assert rmse_between_n(RoadLoad.from_mapping(used), RoadLoad.from_mapping(alone)) < 1e-6
 
 
 def test_ignoring_the_grade_costs_accuracy(synthetic_primary, cruise_params, vehicle, truth):

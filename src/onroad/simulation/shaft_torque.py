@@ -22,24 +22,34 @@ from typing import Any
 import pandas as pd
 
 
-def power_scale_of(record: Mapping[str, Any] | None, torque_only: bool = False
-                   ) -> tuple[float, str]:
+def power_scale_of(record: Mapping[str, Any] | None, torque_only: bool = False,
+                   speed_scale: float | None = None) -> tuple[float, str]:
     """``(k, note)`` from the campaign's power-calibration record (dataset ``power_calibration``,
     :func:`onroad.pipelines.efficiency_map.campaign_calibration.calibration_record`); ``k`` = 1
     with a note saying why when none was applied.
 
     ``torque_only``: for a consumer that needs the torque signal's gain alone (the wheel force
     of the constant-speed road load). With a motor speed derived from the vehicle speed, ``k``
-    also holds the wheel-speed bias and cannot be split, so it is not used then."""
+    is the torque gain times the wheel-speed bias (and the rolling radius's error): ``k / s``
+    with ``speed_scale`` ``s`` (the CAN speed over the GNSS speed,
+    :func:`onroad.simulation.speed_scale.estimate_can_speed_scale`) is the torque gain; without
+    ``s`` they cannot be split and ``k`` is not used. ``(k / s) * r_true / r`` drops out of
+    the wheel force ``T i / r``: it is then the true one whatever the radius in vehicle.yml."""
     rec = dict(record or {})
     k = float(rec.get("power_scale") or 0.0)
     if not rec.get("applied") or not k > 0.0:
         return 1.0, ("logged motor torque used as it is: no power calibration was applied ("
                      + str(rec.get("note") or "no calibration record") + ")")
     if torque_only and str(rec.get("speed_source", "logged")) != "logged":
+        if speed_scale is not None and speed_scale > 0.0:
+            return k / speed_scale, (
+                f"logged motor torque divided by {k / speed_scale:.4f}: the power calibration "
+                f"k = {k:.4f} rests on a motor speed derived from the vehicle speed, so it is "
+                f"split by the CAN speed's scale {speed_scale:.4f} against the GNSS speed (the "
+                "wheel-speed bias) into the torque signal's gain")
         return 1.0, (f"logged motor torque used as it is: the power calibration k = {k:.4f} "
                      "rests on a motor speed derived from the vehicle speed, so it holds the "
-                     "wheel-speed bias as well as the torque gain")
+                     "wheel-speed bias as well as the torque gain (no GNSS speed splits them)")
     return k, (f"logged motor torque divided by the campaign's power calibration k = {k:.4f} "
                "(logged T*w / shaft power): on the maps' shaft-torque axis")
 

@@ -30,14 +30,21 @@ def can_speed_scale(primary: pd.DataFrame, params: Mapping[str, Any] | None = No
     """``(s, note)``: the CAN speed's scale against the GNSS speed (dimensionless; 1 with a
     note saying why when none is estimated or applied). ``primary``: ``drives_primary``
     (``vehicle_speed_kmh``, ``speed_gnss_kmh`` in km/h, ``gap``)."""
+    scale, note = estimate_can_speed_scale(primary, params)
+    return (1.0 if scale is None else scale), note
+
+
+def estimate_can_speed_scale(primary: pd.DataFrame, params: Mapping[str, Any] | None = None
+                             ) -> tuple[float | None, str]:
+    """:func:`can_speed_scale`, with None (instead of 1) when no scale is estimated."""
     p = {**SPEED_SCALE_DEFAULTS, **dict(params or {})}
     if p["method"] == "none":
-        return 1.0, "CAN speed used as logged (replay.can_speed_scale.method: none)"
+        return None, "CAN speed used as logged (replay.can_speed_scale.method: none)"
     if p["method"] != "gnss":
         raise ValueError(f"replay.can_speed_scale.method must be gnss or none, got "
                          f"{p['method']!r} (conf/base/parameters_cycle_simulation.yml)")
     if "speed_gnss_kmh" not in primary or "vehicle_speed_kmh" not in primary:
-        return 1.0, "CAN speed used as logged: no GNSS speed in drives_primary to scale it by"
+        return None, "CAN speed used as logged: no GNSS speed in drives_primary to scale it by"
     can = primary["vehicle_speed_kmh"].to_numpy(float)
     gnss = primary["speed_gnss_kmh"].to_numpy(float)
     ok = np.isfinite(can) & np.isfinite(gnss) & (gnss >= float(p["min_speed_kmh"]))
@@ -45,12 +52,12 @@ def can_speed_scale(primary: pd.DataFrame, params: Mapping[str, Any] | None = No
         ok &= ~primary["gap"].fillna(False).to_numpy(bool)
     n = int(ok.sum())
     if n < int(p["min_samples"]):
-        return 1.0, (f"CAN speed used as logged: {n} samples with a GNSS speed above "
-                     f"{p['min_speed_kmh']:g} km/h (need {p['min_samples']})")
+        return None, (f"CAN speed used as logged: {n} samples with a GNSS speed above "
+                      f"{p['min_speed_kmh']:g} km/h (need {p['min_samples']})")
     scale = float(np.median(can[ok] / gnss[ok]))
     if abs(scale - 1.0) > float(p["max_deviation"]):
-        return 1.0, (f"CAN speed used as logged: it reads {100 * (scale - 1):+.1f} % against the "
-                     f"GNSS speed, beyond max_deviation {100 * float(p['max_deviation']):g} % "
-                     "(a unit or signal-mapping error? check vehicle_speed and the IMU export)")
+        return None, (f"CAN speed used as logged: it reads {100 * (scale - 1):+.1f} % against the "
+                      f"GNSS speed, beyond max_deviation {100 * float(p['max_deviation']):g} % "
+                      "(a unit or signal-mapping error? check vehicle_speed and the IMU export)")
     return scale, (f"CAN speed divided by {scale:.4f}: its median ratio to the GNSS speed over "
                    f"{n} samples above {p['min_speed_kmh']:g} km/h (the wheel-speed bias)")

@@ -21,6 +21,7 @@ from onroad.rlc import (
     mass_during_test_kg,
 )
 from onroad.simulation.shaft_torque import power_scale_of
+from onroad.simulation.speed_scale import estimate_can_speed_scale
 
 METHOD = "constant_speed"
 """The method name in results, funnels and errors."""
@@ -87,7 +88,8 @@ def compute_traction_force(data: RlcData, params: dict, vehicle: dict,
         if used:
             notes.append("torque zero offset (median CAN torque in neutral, N m): "
                          + ", ".join(f"{d} {offsets[d]:+.2f}" for d in used))
-    torque, gain_note = torque_on_shaft_axis(torque, params, power_calibration)
+    torque, gain_note = torque_on_shaft_axis(torque, params, power_calibration,
+                                             _wheel_speed_scale(s))
     notes.append(gain_note)
     if drag < 0:
         raise RoadLoadParameterError(f"compute_traction_force.gearbox_drag_torque_nm must be >= 0, got {drag}")
@@ -135,15 +137,27 @@ def drivetrain_loss_of(params: dict, vehicle: dict) -> tuple[float, float, str]:
                        f"campaign{which}): {values}")
 
 
-def torque_on_shaft_axis(torque: np.ndarray, params: dict, power_calibration: dict | None
-                         ) -> tuple[np.ndarray, str]:
+def _wheel_speed_scale(samples) -> float | None:
+    """The CAN speed over the GNSS speed on the case's samples (the wheel-speed bias), or None
+    without enough GNSS speed (:func:`onroad.simulation.speed_scale.estimate_can_speed_scale`)."""
+    if "speed_gnss_kmh" not in samples or "speed_can_kmh" not in samples:
+        return None
+    frame = samples[["speed_can_kmh", "speed_gnss_kmh"]].rename(
+        columns={"speed_can_kmh": "vehicle_speed_kmh"})
+    return estimate_can_speed_scale(frame)[0]
+
+
+def torque_on_shaft_axis(torque: np.ndarray, params: dict, power_calibration: dict | None,
+                         speed_scale: float | None = None) -> tuple[np.ndarray, str]:
     """The torque (N m) divided by the torque signal's gain where ``torque_gain: calibration``
-    and the campaign's calibration gives one; the note saying what was done."""
+    and the campaign's calibration gives one (split from the wheel-speed bias by
+    ``speed_scale`` where the calibration's motor speed is derived from the vehicle speed); the
+    note saying what was done."""
     how = str(params.get("torque_gain", "none"))
     if how not in ("none", "calibration"):
         raise RoadLoadParameterError(
             f"compute_traction_force.torque_gain must be none or calibration, got {how!r}")
     if how == "none":
         return torque, "torque signal gain not corrected (torque_gain: none)"
-    k, note = power_scale_of(power_calibration, torque_only=True)
+    k, note = power_scale_of(power_calibration, torque_only=True, speed_scale=speed_scale)
     return torque / k, note
