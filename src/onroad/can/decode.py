@@ -26,7 +26,7 @@ import numpy as np
 
 from onroad.can.frames import FrameBatch
 from onroad.can.layout import SignalLayout, extract_raw, raw_to_number, signal_layout
-from onroad.can.signal_map import CANONICAL_UNITS, SignalRef, check_ref
+from onroad.can.signal_map import SIGNAL_UNITS, SignalRef, check_ref
 from onroad.can.value_tables import codes_sentence, is_numeric_canonical, numeric_codes
 
 
@@ -95,7 +95,7 @@ def value_plan(canonical: str, sig, ref: SignalRef
     (:func:`onroad.can.value_tables.numeric_codes`), with the sentence when codes become NaN.
     """
     table = _enum_table(sig, ref)
-    if table is None or not is_numeric_canonical(canonical, CANONICAL_UNITS):
+    if table is None or not is_numeric_canonical(canonical, SIGNAL_UNITS):
         return table, None, None
     codes = numeric_codes(canonical, sig, table, bool(ref.values))
     return None, codes, codes_sentence(canonical, ref.source, table, codes, bool(ref.values))
@@ -127,7 +127,7 @@ class VectorDecoder:
             if sig.multiplexer_ids:
                 mux_sig = next(s for s in msg.signals if s.is_multiplexer and s.name == sig.multiplexer_signal)
                 mux = (signal_layout(msg.name, mux_sig), frozenset(int(i) for i in sig.multiplexer_ids))
-            unit = CANONICAL_UNITS.get(canonical, sig.unit or "")
+            unit = SIGNAL_UNITS.get(canonical, sig.unit or "")
             names, codes, sentence = value_plan(canonical, sig, ref)
             if sentence:
                 self.notes[canonical] = sentence

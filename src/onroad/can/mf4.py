@@ -30,7 +30,7 @@ from can.util import len2dlc
 from onroad.can.decode import DecodedSignal, physical_values, value_plan
 from onroad.can.errors import RecordingError
 from onroad.can.frames import CLASSIC_WIDTH, FD_WIDTH, FrameBatch
-from onroad.can.signal_map import CANONICAL_UNITS, SignalRef, check_ref
+from onroad.can.signal_map import SIGNAL_UNITS, SignalRef, check_ref
 
 _EXT_FLAG = np.uint32(0x8000_0000)
 _P = "CAN_DataFrame."
@@ -234,7 +234,7 @@ def decode_bus_logging(
         result: dict[str, DecodedSignal] = {}
         for canonical, ref in refs.items():
             _msg, sig = check_ref(ref, dbs, canonical, f"decode_bus_logging({path})")
-            unit = CANONICAL_UNITS.get(canonical, sig.unit or "")
+            unit = SIGNAL_UNITS.get(canonical, sig.unit or "")
             group = next((i for i, g in enumerate(out.groups)
                           if f"message {ref.message} " in (g.channel_group.comment or "")
                           and any(c.name == ref.signal for c in g.channels)), None)

@@ -27,6 +27,7 @@ import yaml
 from onroad.can.errors import SignalMapError
 from onroad.can.value_tables import is_numeric_canonical
 from onroad.physics.unit_labels import disagreement_sentence, label_agrees, label_conversion
+from onroad.schema import IMU_UNITS
 
 CANONICAL_UNITS: dict[str, str] = {
     "vehicle_speed": "km/h",
@@ -52,6 +53,10 @@ CANONICAL_UNITS: dict[str, str] = {
     "relative_air_angle": "deg",
 }
 """Units of the canonical CAN signals (raw-data contract); '' = enumeration, boolean or count."""
+
+SIGNAL_UNITS: dict[str, str] = {**CANONICAL_UNITS, **IMU_UNITS}
+"""Units of every canonical signal: the CAN signals and the IMU/GNSS signals (which a vehicle
+may log on its bus too)."""
 
 
 class SignalRef(pydantic.BaseModel):
@@ -264,7 +269,7 @@ def with_dbc_units(
 ) -> tuple[dict[str, SignalRef], dict[str, str]]:
     """The map entries with the conversion their DBC unit asks for, and a sentence per signal.
 
-    For a numeric canonical signal with a physical unit (:data:`CANONICAL_UNITS`; a value
+    For a numeric canonical signal with a physical unit (:data:`SIGNAL_UNITS`; a value
     table only marks codes there, :mod:`onroad.can.value_tables`) whose DBC signal has a unit:
 
     * entry without ``scale``/``offset``, DBC unit another unit of the quantity (``mph`` for
@@ -284,10 +289,10 @@ def with_dbc_units(
     notes: dict[str, str] = {}
     for canonical, ref in refs.items():
         out[canonical] = ref
-        unit = CANONICAL_UNITS.get(canonical, "")
+        unit = SIGNAL_UNITS.get(canonical, "")
         _msg, sig = check_ref(ref, dbs, canonical, "DBC units")
         conv = label_conversion(unit, sig.unit)
-        if conv is None or not is_numeric_canonical(canonical, CANONICAL_UNITS):
+        if conv is None or not is_numeric_canonical(canonical, SIGNAL_UNITS):
             continue  # no unit, or decoded as names (onroad.can.value_tables)
         explicit = bool({"scale", "offset"} & ref.model_fields_set)
         what = f"{canonical} ({ref.source}) is in {conv.label!r} in the DBC"

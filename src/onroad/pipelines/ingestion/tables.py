@@ -16,7 +16,7 @@ from collections.abc import Iterable, Mapping
 import numpy as np
 import pandas as pd
 
-from onroad.can.signal_map import CANONICAL_UNITS
+from onroad.can.signal_map import SIGNAL_UNITS
 from onroad.can.value_tables import as_number
 from onroad.config.columns import TIME_UNIT_TO_S, ColumnsSpec
 from onroad.datasets.errors import DecodedTableError
@@ -26,7 +26,7 @@ from onroad.physics.unit_labels import (
     label_agrees,
     label_conversion,
 )
-from onroad.schema import ENUM_SIGNALS, IMU_UNITS, TEXT_SIGNALS
+from onroad.schema import ENUM_SIGNALS, TEXT_SIGNALS
 
 LONG_COLUMNS = ("drive", "signal", "time_s", "value", "text", "source")
 
@@ -302,7 +302,7 @@ def header_conversion(name: str, ref) -> tuple[float, float, str | None]:
     ``scale: -1``, ``[km/h]`` with ``scale: 0.621371``; an explicit ``scale: 1.0`` overrides the
     header silently). A bracket that is no known unit (``"Current (HV)"``) says nothing.
     """
-    unit = CANONICAL_UNITS.get(name) or IMU_UNITS.get(name, "")
+    unit = SIGNAL_UNITS.get(name, "")
     convs = [label_conversion(unit, header_unit(c)) for c in ref.source_columns]
     known = {(c.scale, c.offset) for c in convs if c is not None and c.known}
     if len(known) != 1 or len(convs) != sum(c is not None and c.known for c in convs):
