@@ -140,3 +140,21 @@ def test_a_speed_with_a_value_table_is_still_converted_by_its_dbc_unit(db):
     speed = VectorDecoder([mph], refs).decode(frames)["vehicle_speed"].values
     assert np.isnan(speed[:10]).all()
     np.testing.assert_allclose(speed[10:], values["DI_vehicleSpeed"][10:] * KMH_PER_MPH, atol=0.07)
+
+
+def test_a_gnss_speed_on_the_bus_is_a_number_in_kmh(db):
+    """An IMU/GNSS signal logged on CAN (here speed_gnss in mph with an "SNA" code) is treated
+    like the CAN signals: converted by its DBC unit, the marker code NaN."""
+    from onroad.can.signal_map import with_dbc_units
+    from onroad.physics.units import KMH_PER_MPH
+
+    mph = cantools.database.load_string(DBC.replace('"kph"', '"mph"'), "dbc")
+    frames, values = _frames(db)
+    refs, notes = with_dbc_units(
+        {"speed_gnss": SignalRef(message="DI_speed", signal="DI_vehicleSpeed")}, [mph])
+    decoder = VectorDecoder([mph], refs)
+    speed = decoder.decode(frames)["speed_gnss"]
+    assert speed.unit == "km/h" and "converted to km/h" in notes["speed_gnss"]
+    assert np.isnan(speed.values[:10]).all() and "4095 'SNA'" in decoder.notes["speed_gnss"]
+    np.testing.assert_allclose(speed.values[10:], values["DI_vehicleSpeed"][10:] * KMH_PER_MPH,
+                               atol=0.07)
