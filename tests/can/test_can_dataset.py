@@ -82,7 +82,7 @@ def test_preview_and_read_only(campaign):
 
 def test_errors_name_the_file(campaign, tmp_path):
     bad_dbc = tmp_path / "bad.dbc"
-    bad_dbc.write_text('BO_ 1 X: 8 Y\n SG_ A : 0|8@1+ (1,0) [0|1] "" Y\n SG_ B : 4|8@1+ (1,0) [0|1] "" Y\n')
+    bad_dbc.write_text('BO_ x X: 8 Y\n SG_ A : 0|8@1+ (1,0) [0|1] "" Y\n')
     kwargs = {"filepath": str(campaign / "drive_001.blf"), "signal_map": {"filepath": str(campaign / "signal_map.yml")}}
     with pytest.raises(DatasetError, match="bad.dbc") as err:
         CanRecordingDataset(dbc={"filepath": str(bad_dbc)}, **kwargs).load()
@@ -124,3 +124,27 @@ def test_bad_map_entry_dropped_on_request(campaign):
     assert "MO_HA_01" in rec.dropped["rear_motor_torque"]  # where the signal really is
     with pytest.raises(DatasetError, match="on_bad_map_entry"):
         CanRecordingDataset(on_bad_map_entry="ignore", **kwargs)
+
+
+def test_a_dbc_with_a_layout_defect_is_used_and_the_defect_named(campaign, frames, truth,
+                                                                  caplog):
+    """cantools' strict mode refuses a whole DBC for two signals sharing bits in one message;
+    real DBCs have such defects. The file is used (the mapped signals decode as before) and a
+    warning names the file and the defect; a DBC that does not parse stays an error."""
+    text = (campaign / "vehicle.dbc").read_text()
+    (campaign / "vehicle.dbc").write_text(text.replace(
+        ' SG_ DCDC_Status : 16|2@1+', ' SG_ DCDC_Overlap : 8|16@1+ (1,0) [0|65535] "" Vector__XXX\n'
+        ' SG_ DCDC_Status : 16|2@1+'))
+    with caplog.at_level("WARNING", logger="onroad.can.dbc"):
+        rec = CanRecordingDataset(filepath=str(campaign / "drive_001.blf"),
+                                  dbc={"filepath": str(campaign / "vehicle.dbc")},
+                                  signal_map={"filepath": str(campaign / "signal_map.yml")}).load()
+    np.testing.assert_allclose(rec.signals["vehicle_speed"].values,
+                               truth["ESP_21"]["ESP_v_Signal"], atol=0.01)
+    assert any("vehicle.dbc" in r.getMessage() and "overlapping" in r.getMessage()
+               and "DCDC_Overlap" in r.getMessage() for r in caplog.records)
+    (campaign / "vehicle.dbc").write_text(text.replace("BO_ 253 ESP_21", "BO_ x ESP_21"))
+    with pytest.raises(DatasetError, match=r"vehicle\.dbc could not be parsed.*line 9") as err:
+        CanRecordingDataset(filepath=str(campaign / "drive_001.blf"),
+                            dbc={"filepath": str(campaign / "vehicle.dbc")}).load()
+    assert isinstance(err.value.__cause__, DbcError)

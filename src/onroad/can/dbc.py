@@ -2,12 +2,14 @@
 
 A campaign has one or a few DBC files and many recordings; the cache (keyed on path, size and
 modification time) parses each DBC once per process even when every partition of a
-``PartitionedDataset`` builds its own dataset object.
+``PartitionedDataset`` builds its own dataset object. A DBC that fails only cantools' strict
+layout checks (overlapping signals, a signal beyond its message) is used with a warning.
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
+import logging
 from functools import lru_cache
 from pathlib import Path
 
@@ -15,18 +17,38 @@ import cantools
 
 from onroad.can.errors import DbcError
 
+log = logging.getLogger(__name__)
+
 
 @lru_cache(maxsize=32)
 def _load(path: str, _size: int, _mtime_ns: int) -> cantools.database.Database:
     try:
         db = cantools.database.load_file(path, database_format="dbc", strict=True)
     except Exception as exc:  # cantools raises many parser-specific types
+        db = _lenient(path, exc)
+    if not db.messages:
+        raise DbcError(f"DBC file {path} defines no messages (no BO_ lines); use the vehicle's DBC.")
+    return db
+
+
+def _lenient(path: str, strict_error: Exception) -> cantools.database.Database:
+    """The DBC parsed without cantools' strict layout checks, when only those failed.
+
+    Real DBCs often carry a layout defect in some message (two signals sharing bits, a signal
+    beyond the message length), which cantools' strict mode refuses for the whole file. Every
+    signal is decoded from its own start bit and length (:mod:`onroad.can.layout`), so the
+    file is used and the defect is logged once, naming it; a file that does not parse at all
+    stays a :class:`DbcError`."""
+    try:
+        db = cantools.database.load_file(path, database_format="dbc", strict=False)
+    except Exception as exc:
         raise DbcError(
             f"DBC file {path} could not be parsed by cantools ({type(exc).__name__}: {exc}). "
             "Fix the line it names, or check that the file is a DBC (not ARXML/KCD)."
         ) from exc
-    if not db.messages:
-        raise DbcError(f"DBC file {path} defines no messages (no BO_ lines); use the vehicle's DBC.")
+    log.warning("DBC file %s: %s It is used without cantools' strict layout checks; the "
+                "signals it names decode from their own bits, so check them if signal_map.yml "
+                "uses them.", path, str(strict_error).strip().removeprefix("DBC: ").strip('"'))
     return db
 
 
