@@ -142,3 +142,20 @@ def test_table_headers_convert_or_name_a_scale_that_does_not_fit():
     mixed = ColumnRef(columns=["P1 [kW]", "P2 [W]"], scale=1.0)
     assert header_conversion("dcdc_power_hv", mixed) == (1.0, 0.0, None)
     assert header_conversion("hv_battery_current", ColumnRef(column="Current (HV)")) == (1.0, 0.0, None)
+
+
+@pytest.mark.parametrize("encoding", ["utf-8", "cp1252"])
+def test_a_degree_label_reads_the_same_in_either_encoding(tmp_path, encoding):
+    """``°C`` is two bytes in a UTF-8 DBC and one in a cp1252 (Vector) DBC: both are read as
+    written, so the label is known and nothing is converted or said."""
+    from onroad.can.dbc import load_dbc
+    from onroad.can.signal_map import SignalRef, with_dbc_units
+
+    text = ('VERSION ""\n\nBS_:\n\nBU_: ECU\n\nBO_ 768 KL_01: 8 ECU\n'
+            ' SG_ KL_Aussentemp : 0|8@1+ (0.5,-40) [-40|87.5] "°C" ECU\n')
+    path = tmp_path / f"{encoding}.dbc"
+    path.write_bytes(text.encode(encoding))
+    db = load_dbc(path)
+    assert db.messages[0].signals[0].unit == "°C"
+    refs = {"ambient_temperature": SignalRef(message="KL_01", signal="KL_Aussentemp")}
+    assert with_dbc_units(refs, [db]) == (refs, {})

@@ -23,12 +23,23 @@ log = logging.getLogger(__name__)
 @lru_cache(maxsize=32)
 def _load(path: str, _size: int, _mtime_ns: int) -> cantools.database.Database:
     try:
-        db = cantools.database.load_file(path, database_format="dbc", strict=True)
+        db = cantools.database.load_file(path, database_format="dbc", strict=True,
+                                         encoding=_encoding(path))
     except Exception as exc:  # cantools raises many parser-specific types
         db = _lenient(path, exc)
     if not db.messages:
         raise DbcError(f"DBC file {path} defines no messages (no BO_ lines); use the vehicle's DBC.")
     return db
+
+
+def _encoding(path: str) -> str:
+    """UTF-8 where the file decodes as UTF-8, else cp1252 (the Vector tools' encoding, and
+    cantools' default): a UTF-8 DBC with ``ä`` in a name then matches a UTF-8 signal_map.yml."""
+    try:
+        Path(path).read_bytes().decode("utf-8")
+    except UnicodeDecodeError:
+        return "cp1252"
+    return "utf-8"
 
 
 def _lenient(path: str, strict_error: Exception) -> cantools.database.Database:
@@ -40,7 +51,8 @@ def _lenient(path: str, strict_error: Exception) -> cantools.database.Database:
     file is used and the defect is logged once, naming it; a file that does not parse at all
     stays a :class:`DbcError`."""
     try:
-        db = cantools.database.load_file(path, database_format="dbc", strict=False)
+        db = cantools.database.load_file(path, database_format="dbc", strict=False,
+                                         encoding=_encoding(path))
     except Exception as exc:
         raise DbcError(
             f"DBC file {path} could not be parsed by cantools ({type(exc).__name__}: {exc}). "
