@@ -52,6 +52,10 @@ rlc_constant_speed:
       gearbox_drag_torque_nm: 0.3   # ASSUMED spin loss at the motor shaft, N m (~190 W at 6000 rpm; 0 = seed)
       torque_gain: calibration      # divide the torque by the campaign's power calibration (the torque
                                     # signal's gain from the battery power, docs/efficiency_map.md) | none (= seed)
+      wheel_speed_scale:            # a calibration on a motor speed derived from the vehicle speed holds the
+        min_speed_kmh: 20.0         # wheel-speed bias too: divided by median(CAN / GNSS speed) over the case's
+        min_samples: 600            # samples above this speed (km/h), from at least this many samples, and
+        max_deviation: 0.05         # only within this of 1 (beyond: a unit error; the calibration is not used)
     aggregate_segments:
       speed_signal: gnss            # gnss (no rolling-radius bias; CAN where missing) | can
       pair_opposite_directions: true  # average out-and-back segments at one speed (wind cancels); false = seed

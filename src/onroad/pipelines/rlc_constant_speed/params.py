@@ -32,13 +32,15 @@ class CorrectPitch(StageParams):
 
 class ComputeTractionForce(StageParams):
     """``compute_traction_force``: inertia term, torque zero, ASSUMED drivetrain loss, the torque
-    signal's gain (``none`` | ``calibration``)."""
+    signal's gain (``none`` | ``calibration``) and the CAN speed's scale against the GNSS speed
+    that splits it from the wheel-speed bias (``{min_speed_kmh, min_samples, max_deviation}``)."""
 
     inertia_correction: bool | None = None
     torque_zero: str | None = None
     torque_gain: str | None = None
     gearbox_efficiency: float | None = None
     gearbox_drag_torque_nm: float | None = None
+    wheel_speed_scale: dict[str, float] | None = None
 
 
 class AggregateSegments(StageParams):

@@ -89,7 +89,7 @@ def compute_traction_force(data: RlcData, params: dict, vehicle: dict,
             notes.append("torque zero offset (median CAN torque in neutral, N m): "
                          + ", ".join(f"{d} {offsets[d]:+.2f}" for d in used))
     torque, gain_note = torque_on_shaft_axis(torque, params, power_calibration,
-                                             _wheel_speed_scale(s))
+                                             _wheel_speed_scale(s, params.get("wheel_speed_scale")))
     notes.append(gain_note)
     if drag < 0:
         raise RoadLoadParameterError(f"compute_traction_force.gearbox_drag_torque_nm must be >= 0, got {drag}")
@@ -137,14 +137,16 @@ def drivetrain_loss_of(params: dict, vehicle: dict) -> tuple[float, float, str]:
                        f"campaign{which}): {values}")
 
 
-def _wheel_speed_scale(samples) -> float | None:
+def _wheel_speed_scale(samples, settings: dict | None) -> float | None:
     """The CAN speed over the GNSS speed on the case's samples (the wheel-speed bias), or None
-    without enough GNSS speed (:func:`onroad.simulation.speed_scale.estimate_can_speed_scale`)."""
+    without enough GNSS speed (:func:`onroad.simulation.speed_scale.estimate_can_speed_scale`
+    with ``compute_traction_force.wheel_speed_scale``: min_speed_kmh, min_samples,
+    max_deviation)."""
     if "speed_gnss_kmh" not in samples or "speed_can_kmh" not in samples:
         return None
     frame = samples[["speed_can_kmh", "speed_gnss_kmh"]].rename(
         columns={"speed_can_kmh": "vehicle_speed_kmh"})
-    return estimate_can_speed_scale(frame)[0]
+    return estimate_can_speed_scale(frame, {**dict(settings or {}), "method": "gnss"})[0]
 
 
 def torque_on_shaft_axis(torque: np.ndarray, params: dict, power_calibration: dict | None,
