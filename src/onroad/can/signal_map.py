@@ -26,7 +26,7 @@ import yaml
 
 from onroad.can.errors import SignalMapError
 from onroad.can.value_tables import is_numeric_canonical
-from onroad.physics.unit_labels import disagreement_sentence, label_agrees, label_conversion
+from onroad.physics.unit_labels import apply_label, label_conversion
 from onroad.schema import IMU_UNITS
 
 CANONICAL_UNITS: dict[str, str] = {
@@ -302,15 +302,11 @@ def with_dbc_units(
                 f"{what}, which is no unit onroad knows for {unit}: its values are taken as "
                 f"{unit}{after}. If they are not, set `scale`/`offset` for {canonical} in "
                 "signal_map.yml.")
-        elif explicit:
-            if label_agrees(ref.scale, ref.offset, conv):
-                continue
-            notes[canonical] = disagreement_sentence(what, "signal_map.yml", ref.scale,
-                                                     ref.offset, conv)
-        elif not conv.is_identity:
-            out[canonical] = ref.model_copy(update={"scale": conv.scale, "offset": conv.offset})
-            notes[canonical] = (
-                f"{what}: converted to {unit} (scale {conv.scale:g}, offset {conv.offset:g}). "
-                f"If the DBC's unit is wrong, set `scale: 1.0` for {canonical} in "
-                "signal_map.yml.")
+            continue
+        scale, offset, note = apply_label(conv, ref.scale, ref.offset, explicit, what,
+                                          "signal_map.yml", canonical)
+        if note:
+            notes[canonical] = note
+        if (scale, offset) != (ref.scale, ref.offset):
+            out[canonical] = ref.model_copy(update={"scale": scale, "offset": offset})
     return out, notes

@@ -151,8 +151,8 @@ class CanRecordingDataset(AbstractDataset[None, DecodedRecording]):
         refs, dropped = self._refs(dbs)
         refs, signal_notes = with_dbc_units(refs, dbs)
         decoder = VectorDecoder(dbs, refs)
-        signal_notes = {**signal_notes, **{k: f"{signal_notes[k]} {v}" if k in signal_notes
-                                           else v for k, v in decoder.notes.items()}}
+        for name, text in decoder.notes.items():  # after the unit's sentence, if any
+            signal_notes[name] = f"{signal_notes.get(name, '')} {text}".strip()
         read = read_recording(path)
         t = read.frames.timestamp_s
         return DecodedRecording(

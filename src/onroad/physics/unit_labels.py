@@ -162,6 +162,24 @@ def disagreement_sentence(what: str, config: str, scale: float, offset: float,
             f"used. Check the entry if the values are not in {unit} after it.")
 
 
+def apply_label(conv: LabelConversion, scale: float, offset: float, explicit: bool, what: str,
+                config: str, name: str) -> tuple[float, float, str | None]:
+    """``(scale, offset, sentence)`` of a map entry (``config``: its file) for signal ``name``
+    whose label ``conv`` is known, ``what`` the sentence's subject: an ``explicit`` scale/offset
+    is kept (with :func:`disagreement_sentence` where it does not fit the label,
+    :func:`label_agrees`); else the label's conversion, with a sentence when it is not the
+    identity. The one rule for a DBC's units and a table header's."""
+    if explicit:
+        if label_agrees(scale, offset, conv):
+            return scale, offset, None
+        return scale, offset, disagreement_sentence(what, config, scale, offset, conv)
+    if conv.is_identity:
+        return scale, offset, None
+    return conv.scale, conv.offset, (
+        f"{what}: converted to {conv.canonical_unit} (scale {conv.scale:g}, offset "
+        f"{conv.offset:g}). If that label is wrong, set `scale: 1.0` for {name} in {config}.")
+
+
 _HEADER_UNIT = re.compile(r"[\[(]\s*([^\[\]()]+?)\s*[\])]\s*$")
 
 

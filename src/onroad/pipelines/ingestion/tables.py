@@ -18,14 +18,9 @@ import pandas as pd
 
 from onroad.can.signal_map import SIGNAL_UNITS
 from onroad.can.value_tables import as_number
-from onroad.config.columns import TIME_UNIT_TO_S, ColumnsSpec
+from onroad.config.columns import TIME_UNIT_TO_S, ColumnRef, ColumnsSpec
 from onroad.datasets.errors import DecodedTableError
-from onroad.physics.unit_labels import (
-    disagreement_sentence,
-    header_unit,
-    label_agrees,
-    label_conversion,
-)
+from onroad.physics.unit_labels import apply_label, header_unit, label_conversion
 from onroad.schema import ENUM_SIGNALS, TEXT_SIGNALS
 
 LONG_COLUMNS = ("drive", "signal", "time_s", "value", "text", "source")
@@ -250,7 +245,7 @@ def read_columns(
         DecodedTableError: the time column is missing, not numeric or in another unit than
             columns.yml says (nothing can be used).
     """
-    from onroad.config.columns import CANONICAL_SIGNALS, ColumnRef
+    from onroad.config.columns import CANONICAL_SIGNALS
 
     t, absolute = table_time_unix_s(table, spec, path, start_unix_s)
     refs = dict(spec.signals) or {
@@ -292,35 +287,27 @@ def read_columns(
     return out, absolute, dropped, notes
 
 
-def header_conversion(name: str, ref) -> tuple[float, float, str | None]:
+def header_conversion(name: str, ref: ColumnRef) -> tuple[float, float, str | None]:
     """``(scale, offset, sentence)`` of a numeric column map entry, from its header's unit.
 
-    Without an explicit ``scale``/``offset`` in columns.yml, headers whose trailing brackets
-    all name the same known unit of the signal's quantity other than the canonical one
-    (``"Speed [mph]"``) give that unit's conversion; an explicit scale is kept, with a sentence
-    when it disagrees with the header's unit (:func:`label_agrees`: ``[kW]`` with
-    ``scale: -1``, ``[km/h]`` with ``scale: 0.621371``; an explicit ``scale: 1.0`` overrides the
-    header silently). A bracket that is no known unit (``"Current (HV)"``) says nothing.
+    Where every mapped column's header names the same known unit of the signal's quantity in
+    trailing brackets (``"Speed [mph]"``), the entry is read with the rule of a DBC's unit
+    (:func:`onroad.physics.unit_labels.apply_label`): without an explicit ``scale``/``offset``
+    in columns.yml that unit's conversion; an explicit scale is kept, with a sentence when it
+    does not fit the header's unit (``[kW]`` with ``scale: -1``, ``[km/h]`` with
+    ``scale: 0.621371``; ``scale: 1.0`` overrides the header silently). A bracket that is no
+    known unit (``"Current (HV)"``) says nothing.
     """
     unit = SIGNAL_UNITS.get(name, "")
     convs = [label_conversion(unit, header_unit(c)) for c in ref.source_columns]
-    known = {(c.scale, c.offset) for c in convs if c is not None and c.known}
-    if len(known) != 1 or len(convs) != sum(c is not None and c.known for c in convs):
+    if (not all(c is not None and c.known for c in convs)
+            or len({(c.scale, c.offset) for c in convs}) != 1):
         return ref.scale, ref.offset, None
-    scale, offset = known.pop()
     cols = ", ".join(repr(c) for c in ref.source_columns)
-    if {"scale", "offset"} & ref.model_fields_set:
-        if label_agrees(ref.scale, ref.offset, convs[0]):
-            return ref.scale, ref.offset, None
-        return ref.scale, ref.offset, disagreement_sentence(
-            f"{name} ({cols}): its header says {convs[0].label!r}", "decoded/columns.yml",
-            ref.scale, ref.offset, convs[0])
-    if (scale, offset) == (1.0, 0.0):
-        return ref.scale, ref.offset, None
-    return scale, offset, (
-        f"{name} ({cols}): its header says {convs[0].label!r}: converted to {unit} (scale "
-        f"{scale:g}, offset {offset:g}). If the header is wrong, set `scale: 1.0` for {name} in "
-        "decoded/columns.yml.")
+    return apply_label(convs[0], ref.scale, ref.offset,
+                       bool({"scale", "offset"} & ref.model_fields_set),
+                       f"{name} ({cols}): its header says {convs[0].label!r}",
+                       "decoded/columns.yml", name)
 
 
 def apply_columns_spec(

@@ -314,7 +314,7 @@ def build_ingestion_report(inventory: pd.DataFrame, decode_log: pd.DataFrame,
             **{k: (e[k] if e is not None else v) for k, v in _DERIVE_DEFAULTS.items()},
         })
         notes = str(d["signal_notes"]) if d is not None and pd.notna(d.get("signal_notes")) else ""
-        if notes:  # a unit label that converted a signal, or disagrees with the map
+        if notes:  # how signals were decoded: unit labels, value tables (decode_log)
             rows[-1]["unit_problem"] = f"{notes} {rows[-1]['unit_problem'] or ''}".strip()
     report = pd.DataFrame(rows, columns=[*REPORT_COLUMNS, *REPORT_EXTRA_COLUMNS])
     for col in ("n_frames", "n_duplicate_timestamps", "n_gaps", "n_expected_frames",
